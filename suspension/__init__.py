@@ -1,0 +1,50 @@
+"""The mix coil-spring + rubber element: pure numpy physics, no Exudyn.
+
+Dumitriu (2016), doi:10.1515/meceng-2016-0002, after Berg (1998). The force
+law (:class:`MixElementLaw`) is a return mapping with explicitly committed
+state; :func:`harmonic_response` is the closed-form stabilised harmonic
+response, eqs. (13)-(53); :func:`run_rig` drives the law on a numpy rig.
+"""
+
+from .harmonic import (
+    ComponentResponse,
+    HarmonicResponse,
+    ViscousResponse,
+    harmonic_response,
+    stabilised_friction_amplitude,
+)
+from .law import (
+    COMPONENT_NAMES,
+    FLOAT_MATH,
+    STATE_SIZE,
+    ElementHistory,
+    ElementResponse,
+    ElementState,
+    MixElementLaw,
+    mix_element_kernel,
+)
+from .parameters import DUMITRIU2016_REFERENCE, PARAMETER_UNITS, MixElementParameters
+from .rig import CycleLoop, RigResult, measure_cycle, run_rig
+
+__all__ = [
+    "COMPONENT_NAMES",
+    "ComponentResponse",
+    "CycleLoop",
+    "DUMITRIU2016_REFERENCE",
+    "ElementHistory",
+    "ElementResponse",
+    "ElementState",
+    "FLOAT_MATH",
+    "HarmonicResponse",
+    "MixElementLaw",
+    "MixElementParameters",
+    "PARAMETER_UNITS",
+    "RigResult",
+    "STATE_SIZE",
+    "ViscousResponse",
+    "harmonic_response",
+    "measure_cycle",
+    "mix_element_kernel",
+    "run_rig",
+    "stabilised_friction_amplitude",
+]

@@ -1,0 +1,218 @@
+"""Closed-form stabilised response of the mix element to z = z_o sin(wt).
+
+Eqs. (13)-(53) of Dumitriu (2016): the amplitude, dissipated energy per cycle,
+stiffness S = F_o/z_o and damping D = E/(F_o z_o) of each component and of the
+whole element, once the friction cycle has stabilised (Fig. 10).
+
+References
+----------
+.. [1] M. Dumitriu, "A nonlinear model of mix coil spring - rubber for vertical
+   suspension of railway vehicle", Archive of Mechanical Engineering 63(1),
+   2016. doi:10.1515/meceng-2016-0002
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from .parameters import MixElementParameters
+
+__all__ = [
+    "ComponentResponse",
+    "ViscousResponse",
+    "HarmonicResponse",
+    "harmonic_response",
+    "stabilised_friction_amplitude",
+]
+
+
+@dataclass(frozen=True)
+class ComponentResponse:
+    """Stabilised harmonic response of one component (or of the element).
+
+    Attributes
+    ----------
+    force_amplitude : float
+        Force amplitude [N].
+    energy_per_cycle : float
+        Energy dissipated per cycle [J].
+    stiffness : float
+        force_amplitude / z_o [N/m].
+    damping : float
+        energy_per_cycle / (force_amplitude z_o) [-].
+    """
+
+    force_amplitude: float
+    energy_per_cycle: float
+    stiffness: float
+    damping: float
+
+
+@dataclass(frozen=True)
+class ViscousResponse(ComponentResponse):
+    """Harmonic response of the Maxwell branch, with its two quadratures.
+
+    Attributes
+    ----------
+    in_phase : float
+        Part of the force amplitude in phase with z, F_voRe, eq. (26) [N].
+    quadrature : float
+        Part in phase with the velocity, F_voIm, eq. (27) [N].
+    """
+
+    in_phase: float = 0.0
+    quadrature: float = 0.0
+
+
+@dataclass(frozen=True)
+class HarmonicResponse:
+    """Closed-form stabilised response of the element at one operating point.
+
+    Attributes
+    ----------
+    amplitude : float
+        Displacement amplitude z_o [m].
+    frequency : float
+        Excitation frequency [Hz].
+    elastic : ComponentResponse
+        Elastic component, eqs. (15)-(19).
+    viscous : ViscousResponse
+        Maxwell component, eqs. (26)-(36).
+    friction : ComponentResponse
+        Friction component, eqs. (48)-(51).
+    total : ComponentResponse
+        Whole element, eqs. (52)-(53) with (13)-(14).
+    """
+
+    amplitude: float
+    frequency: float
+    elastic: ComponentResponse
+    viscous: ViscousResponse
+    friction: ComponentResponse
+    total: ComponentResponse
+
+    @property
+    def stiffness(self) -> float:
+        """Total stiffness S = F_o / z_o, eq. (13) [N/m]."""
+        return self.total.stiffness
+
+    @property
+    def damping(self) -> float:
+        """Total damping D = E / (F_o z_o), eq. (14) [-]."""
+        return self.total.damping
+
+
+def _check_operating_point(amplitude: float, frequency: float) -> tuple[float, float]:
+    amplitude = float(amplitude)
+    frequency = float(frequency)
+    if not (math.isfinite(amplitude) and amplitude > 0):
+        raise ValueError(
+            f"amplitude={amplitude!r} m is outside the closed form's domain; "
+            "allowed: amplitude > 0 m"
+        )
+    if not (math.isfinite(frequency) and frequency > 0):
+        raise ValueError(
+            f"frequency={frequency!r} Hz is outside the closed form's domain; "
+            "allowed: frequency > 0 Hz"
+        )
+    return amplitude, frequency
+
+
+def stabilised_friction_amplitude(
+    parameters: MixElementParameters, amplitude: float
+) -> float:
+    """Friction force amplitude F_fo of the stabilised cycle, eq. (48).
+
+    Parameters
+    ----------
+    parameters : MixElementParameters
+        Element parameters.
+    amplitude : float
+        Displacement amplitude z_o > 0 [m].
+
+    Returns
+    -------
+    float
+        F_fo [N]; equals f_f_max for z_2 = 0 (Coulomb friction).
+    """
+    z_2, z_o, f_max = parameters.z_2, amplitude, parameters.f_f_max
+    if z_2 == 0:
+        return f_max
+    # eq. (48) rewritten as f_max * 2 z_o / (sqrt(...) + z_2 + z_o), which is
+    # the same number without the cancellation of the original form.
+    root = math.sqrt(z_2 * z_2 + z_o * z_o + 6.0 * z_2 * z_o)
+    return f_max * 2.0 * z_o / (root + z_2 + z_o)
+
+
+def harmonic_response(
+    parameters: MixElementParameters, amplitude: float, frequency: float
+) -> HarmonicResponse:
+    """Closed-form stabilised response to z = z_o sin(2 pi f t), eqs. (13)-(53).
+
+    Parameters
+    ----------
+    parameters : MixElementParameters
+        Element parameters.
+    amplitude : float
+        Displacement amplitude z_o > 0 [m].
+    frequency : float
+        Excitation frequency f > 0 [Hz].
+
+    Returns
+    -------
+    HarmonicResponse
+        Amplitudes, energies, stiffness and damping per component and total.
+
+    Raises
+    ------
+    ValueError
+        If ``amplitude <= 0`` or ``frequency <= 0`` (or either is not finite).
+
+    Notes
+    -----
+    The total amplitude follows eq. (52), F_o = sqrt((F_eo + F_fo + F_voRe)^2
+    + F_voIm^2): the elastic and friction amplitudes are taken in phase with
+    z and the viscous force in two quadratures. The energy is E = E_v + E_f,
+    eq. (53); the elastic branch stores but does not dissipate.
+    """
+    z_o, f = _check_operating_point(amplitude, frequency)
+    p = parameters
+    omega = 2.0 * math.pi * f
+
+    # Elastic, eqs. (15)-(19).
+    f_eo = 0.5 * (p.k_e1 + p.k_e2) * z_o
+    elastic = ComponentResponse(f_eo, 0.0, f_eo / z_o, 0.0)
+
+    # Maxwell, eqs. (25)-(36).
+    r = omega * p.c_v / p.k_v
+    f_vo_re = r * r / (1.0 + r * r) * p.k_v * z_o
+    f_vo_im = omega * p.c_v * z_o / (1.0 + r * r)
+    f_vo = omega * p.c_v * z_o / math.sqrt(1.0 + r * r)
+    e_v = math.pi * omega * p.c_v * z_o * z_o / (1.0 + r * r)
+    viscous = ViscousResponse(
+        f_vo, e_v, f_vo / z_o, e_v / (f_vo * z_o), in_phase=f_vo_re,
+        quadrature=f_vo_im,
+    )
+
+    # Friction, eqs. (48)-(51).
+    f_fo = stabilised_friction_amplitude(p, z_o)
+    if p.f_f_max == 0:
+        friction = ComponentResponse(0.0, 0.0, 0.0, 0.0)
+        e_f = 0.0
+    else:
+        if p.z_2 == 0:
+            # Coulomb limit of eq. (49): a rectangle 2 z_o x 2 F_fmax.
+            e_f = 4.0 * p.f_f_max * z_o
+        else:
+            a = p.z_2 * (1.0 + f_fo / p.f_f_max)
+            e_f = 2.0 * p.f_f_max * (
+                2.0 * z_o - a * a / p.z_2 * math.log1p(2.0 * z_o / a)
+            )
+        friction = ComponentResponse(f_fo, e_f, f_fo / z_o, e_f / (f_fo * z_o))
+
+    # Total, eqs. (52)-(53), (13)-(14).
+    f_o = math.hypot(f_eo + f_fo + f_vo_re, f_vo_im)
+    energy = e_v + e_f
+    total = ComponentResponse(f_o, energy, f_o / z_o, energy / (f_o * z_o))
+    return HarmonicResponse(z_o, f, elastic, viscous, friction, total)

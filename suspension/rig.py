@@ -1,0 +1,260 @@
+"""Component test rig: the element driven by z = z_o sin(wt) until stabilised.
+
+The rig imposes the harmonic compression, runs the law cycle by cycle until
+the friction cycle has stabilised (Fig. 10 of Dumitriu 2016) and measures the
+last cycle by the paper's definitions: F_o = (F_1max + F_2max)/2, S = F_o/z_o,
+eq. (13), and D = E/(F_o z_o), eq. (14), E being the loop area.
+
+The measurement (:func:`measure_cycle`) is shared with the Exudyn rig in
+``vehicle``; only the integrator that produces the samples differs.
+
+References
+----------
+.. [1] M. Dumitriu, Archive of Mechanical Engineering 63(1), 2016.
+   doi:10.1515/meceng-2016-0002
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .harmonic import ComponentResponse, _check_operating_point
+from .law import COMPONENT_NAMES
+from .law import ElementHistory, MixElementLaw
+from .parameters import MixElementParameters
+
+__all__ = [
+    "CycleLoop",
+    "RigResult",
+    "measure_cycle",
+    "run_rig",
+]
+
+
+@dataclass(frozen=True)
+class CycleLoop:
+    """Samples of one closed cycle (first and last sample at the same phase).
+
+    Attributes
+    ----------
+    time : numpy.ndarray
+        Time [s].
+    z : numpy.ndarray
+        Compression [m].
+    force, elastic, viscous, friction : numpy.ndarray
+        Total and component forces [N].
+    """
+
+    time: np.ndarray
+    z: np.ndarray
+    force: np.ndarray
+    elastic: np.ndarray
+    viscous: np.ndarray
+    friction: np.ndarray
+
+    @classmethod
+    def from_history(cls, history: ElementHistory, start: int) -> CycleLoop:
+        """Cut a cycle out of a history, from sample ``start`` to the end."""
+        return cls(
+            *(
+                np.asarray(getattr(history, name))[start:].copy()
+                for name in ("time", "z", "force", *COMPONENT_NAMES)
+            )
+        )
+
+
+@dataclass(frozen=True)
+class RigResult:
+    """Stabilised response of the element measured on a rig.
+
+    Attributes
+    ----------
+    method : str
+        How the samples were produced ("rig" for the numpy rig, "exudyn").
+    amplitude : float
+        Imposed displacement amplitude z_o [m].
+    frequency : float
+        Excitation frequency [Hz].
+    time_step : float
+        Time step of the integration [s].
+    cycles : int
+        Number of cycles run before the last one was measured [-].
+    f_1max : float
+        Largest total force of the last cycle, F_1max (Fig. 9a) [N].
+    f_2max : float
+        Magnitude of the most negative total force, F_2max (Fig. 9a) [N].
+    total : ComponentResponse
+        F_o, E, S, D of the whole element, eqs. (13)-(14).
+    components : dict[str, ComponentResponse]
+        The same measures for the elastic, viscous and friction forces.
+    loop : CycleLoop
+        Samples of the last cycle (the force-displacement loops).
+    history : numpy.ndarray
+        Stiffness [N/m] and damping [-] of every cycle run, shape (cycles, 2):
+        how the response stabilised.
+    """
+
+    method: str
+    amplitude: float
+    frequency: float
+    time_step: float
+    cycles: int
+    f_1max: float
+    f_2max: float
+    total: ComponentResponse
+    components: dict[str, ComponentResponse]
+    loop: CycleLoop
+    history: np.ndarray
+
+    @property
+    def stiffness(self) -> float:
+        """Total stiffness S [N/m]."""
+        return self.total.stiffness
+
+    @property
+    def damping(self) -> float:
+        """Total damping D [-]."""
+        return self.total.damping
+
+
+def _refined_extreme(values: np.ndarray, largest: bool) -> float:
+    """Extreme of periodic samples, refined by a parabola through 3 samples."""
+    v = values if largest else -values
+    i = int(np.argmax(v))
+    n = v.size
+    left, mid, right = v[(i - 1) % n], v[i], v[(i + 1) % n]
+    curvature = left - 2.0 * mid + right
+    peak = mid
+    if curvature < 0:
+        offset = 0.5 * (left - right) / curvature
+        if abs(offset) <= 1.0:
+            peak = mid - 0.25 * (left - right) * offset
+    return float(peak if largest else -peak)
+
+
+def _loop_measures(z: np.ndarray, force: np.ndarray, amplitude: float):
+    # The loop is closed: the last sample repeats the phase of the first, so
+    # the periodic peak search uses all samples but the last.
+    f_1 = _refined_extreme(force[:-1], largest=True)
+    f_2 = -_refined_extreme(force[:-1], largest=False)
+    f_o = 0.5 * (f_1 + f_2)
+    energy = float(np.sum(0.5 * (force[1:] + force[:-1]) * np.diff(z)))
+    stiffness = f_o / amplitude
+    damping = energy / (f_o * amplitude) if f_o > 0 else 0.0
+    return f_1, f_2, ComponentResponse(f_o, energy, stiffness, damping)
+
+
+def measure_cycle(loop: CycleLoop, amplitude: float):
+    """Measure one closed cycle by the paper's definitions, eqs. (13)-(14).
+
+    Parameters
+    ----------
+    loop : CycleLoop
+        One closed cycle of samples.
+    amplitude : float
+        Displacement amplitude z_o [m].
+
+    Returns
+    -------
+    tuple
+        (F_1max [N], F_2max [N], total ComponentResponse, dict of component
+        ComponentResponse).
+
+    Notes
+    -----
+    The peaks are refined by a parabola through the largest sample and its
+    neighbours; the energy is the loop integral of F dz by the trapezoidal
+    rule. Both errors fall as the square of the time step.
+    """
+    f_1, f_2, total = _loop_measures(loop.z, loop.force, amplitude)
+    components = {
+        name: _loop_measures(loop.z, getattr(loop, name), amplitude)[2]
+        for name in COMPONENT_NAMES
+    }
+    return f_1, f_2, total, components
+
+
+def run_rig(
+    parameters: MixElementParameters,
+    amplitude: float,
+    frequency: float,
+    steps_per_cycle: int = 2000,
+    max_cycles: int = 200,
+    tolerance: float = 1e-9,
+) -> RigResult:
+    """Drive the element harmonically with the numpy law until stabilised.
+
+    Parameters
+    ----------
+    parameters : MixElementParameters
+        Element parameters.
+    amplitude : float
+        Displacement amplitude z_o > 0 [m].
+    frequency : float
+        Excitation frequency > 0 [Hz].
+    steps_per_cycle : int
+        Time steps per excitation period, >= 16 [-].
+    max_cycles : int
+        Give up after this many cycles [-].
+    tolerance : float
+        Stabilised when S and D of two consecutive cycles differ by less than
+        this, relative [-].
+
+    Returns
+    -------
+    RigResult
+        Measures and loops of the last cycle.
+
+    Raises
+    ------
+    ValueError
+        For amplitude or frequency <= 0, or steps_per_cycle < 16.
+    RuntimeError
+        If the cycle has not stabilised within ``max_cycles``.
+    """
+    z_o, f = _check_operating_point(amplitude, frequency)
+    if int(steps_per_cycle) != steps_per_cycle or steps_per_cycle < 16:
+        raise ValueError(
+            f"steps_per_cycle={steps_per_cycle!r} is invalid; allowed: an "
+            "integer >= 16"
+        )
+    steps_per_cycle = int(steps_per_cycle)
+    law = MixElementLaw(parameters)
+    dt = 1.0 / (f * steps_per_cycle)
+    omega = 2.0 * math.pi * f
+    phase_steps = np.arange(1, steps_per_cycle + 1)
+    # Every cycle is sampled at identical phases: z depends on the phase step
+    # only, the time on the integer step count.
+    z = z_o * np.sin(omega * phase_steps * dt)
+    state = law.initial_state(0.0)
+    names = ("force", *COMPONENT_NAMES)
+    first = {name: np.zeros(1) for name in names}  # virgin state at z = 0
+    history: list[tuple[float, float]] = []
+    for cycle in range(max_cycles):
+        time = (cycle * steps_per_cycle + phase_steps) * dt
+        run = law.run(time, z, state)
+        loop = CycleLoop(
+            np.concatenate([[state.t], time]),
+            np.concatenate([[state.z], z]),
+            *(np.concatenate([first[name], getattr(run, name)]) for name in names),
+        )
+        state = run.final_state
+        first = {name: getattr(loop, name)[-1:] for name in names}
+        f_1, f_2, total, components = measure_cycle(loop, z_o)
+        history.append((total.stiffness, total.damping))
+        if cycle >= 2:
+            s_prev, d_prev = history[-2]
+            if abs(total.stiffness - s_prev) <= tolerance * abs(s_prev) and abs(
+                total.damping - d_prev
+            ) <= tolerance * abs(d_prev):
+                return RigResult(
+                    "rig", z_o, f, dt, cycle + 1, f_1, f_2, total, components,
+                    loop, np.array(history),
+                )
+    raise RuntimeError(
+        f"the rig did not stabilise within {max_cycles} cycles at "
+        f"z_o={z_o:g} m, f={f:g} Hz (tolerance {tolerance:g}); raise max_cycles"
+    )

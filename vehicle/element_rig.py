@@ -1,0 +1,209 @@
+"""The mix element on a component rig inside Exudyn's implicit integrator.
+
+One end of the element is fixed to ground, the other is a node whose
+coordinate is prescribed as z = z_o sin(wt) by a coordinate constraint; the
+element is a :class:`~vehicle.exudyn_connector.CommittedConnectors` connector,
+so its force is the same law as everywhere else, evaluated for Exudyn's trial
+displacements and committed once per accepted generalized-alpha step. The
+cycles are measured by :func:`suspension.rig.measure_cycle`, as on the numpy
+rig; agreement with the closed form shows the state handling is right.
+"""
+
+from __future__ import annotations
+
+import math
+
+import exudyn as exu
+import numpy as np
+from exudyn.itemInterface import (
+    CoordinateConstraint,
+    MarkerNodeCoordinate,
+    NodeGenericODE2,
+    NodePointGround,
+    ObjectGenericODE2,
+)
+
+from suspension import COMPONENT_NAMES, MixElementLaw, MixElementParameters
+from suspension.harmonic import _check_operating_point
+from suspension.rig import CycleLoop, RigResult, measure_cycle
+
+from .exudyn_connector import CommittedConnectors, ConnectorRecord
+
+__all__ = ["run_exudyn_rig", "last_cycle"]
+
+
+def last_cycle(record: ConnectorRecord, period: float) -> CycleLoop:
+    """The last full period of a committed record as a closed loop.
+
+    Samples from ``t_end - period`` to ``t_end``; if no step ended exactly at
+    ``t_end - period`` (after a rejected step the grid shifts), the first
+    sample is interpolated linearly there, which closes the loop.
+
+    Parameters
+    ----------
+    record : ConnectorRecord
+        Committed history.
+    period : float
+        Excitation period [s].
+    """
+    t = record.time
+    # Exudyn may report the start time twice (initial and first post-step).
+    keep = np.concatenate([[True], np.diff(t) > 0])
+    t = t[keep]
+    series = [record.z[keep], record.force[keep]] + [
+        record.components[name][keep] for name in COMPONENT_NAMES
+    ]
+    t_start = t[-1] - period
+    if t_start < t[0] - 1e-12 * period:
+        raise ValueError(f"the record is shorter than one period ({period} s)")
+    i = int(np.searchsorted(t, t_start - 1e-9 * period))
+    if abs(t[i] - t_start) <= 1e-9 * period:
+        return CycleLoop(t[i:], *(s[i:] for s in series))
+    w = (t_start - t[i - 1]) / (t[i] - t[i - 1])
+    first = [s[i - 1] + w * (s[i] - s[i - 1]) for s in series]
+    return CycleLoop(
+        np.concatenate([[t_start], t[i:]]),
+        *(np.concatenate([[f], s[i:]]) for f, s in zip(first, series, strict=True)),
+    )
+
+
+def run_exudyn_rig(
+    parameters: MixElementParameters,
+    amplitude: float,
+    frequency: float,
+    steps_per_cycle: int = 500,
+    max_cycles: int = 200,
+    tolerance: float = 1e-9,
+    full_newton: bool = False,
+    spectral_radius: float = 0.9,
+    post_newton=None,
+) -> RigResult:
+    """Drive the element in Exudyn (generalized-alpha) until stabilised.
+
+    Parameters
+    ----------
+    parameters : MixElementParameters
+        Element parameters.
+    amplitude : float
+        Displacement amplitude z_o > 0 [m].
+    frequency : float
+        Excitation frequency > 0 [Hz].
+    steps_per_cycle : int
+        Nominal time steps per period, >= 16 [-].
+    max_cycles : int
+        Give up after this many cycles [-].
+    tolerance : float
+        Stabilised when S and D of two consecutive cycles differ by less than
+        this, relative [-].
+    full_newton : bool
+        Use full Newton (Jacobian every iteration) instead of Exudyn's
+        modified Newton [-].
+    spectral_radius : float
+        Generalized-alpha spectral radius at infinity, in [0, 1] [-].
+    post_newton : callable, optional
+        ``post_newton(mbs, t) -> [error, recommended_step]``, installed as
+        Exudyn's post-Newton function; tests use it to force repeated and
+        rejected steps.
+
+    Returns
+    -------
+    RigResult
+        Measures and loops of the last cycle (``method="exudyn"``).
+
+    Raises
+    ------
+    ValueError
+        For amplitude or frequency <= 0, or steps_per_cycle < 16.
+    RuntimeError
+        If the solver fails or the cycle has not stabilised in ``max_cycles``.
+    """
+    z_o, f = _check_operating_point(amplitude, frequency)
+    if int(steps_per_cycle) != steps_per_cycle or steps_per_cycle < 16:
+        raise ValueError(
+            f"steps_per_cycle={steps_per_cycle!r} is invalid; allowed: an "
+            "integer >= 16"
+        )
+    if not 0.0 <= spectral_radius <= 1.0:
+        raise ValueError(
+            f"spectral_radius={spectral_radius} is invalid; allowed: 0 to 1"
+        )
+    period = 1.0 / f
+    omega = 2.0 * math.pi * f
+
+    system = exu.SystemContainer()
+    mbs = system.AddSystem()
+    ground = mbs.AddNode(NodePointGround())
+    driven = mbs.AddNode(
+        NodeGenericODE2(
+            referenceCoordinates=[0.0],
+            initialCoordinates=[0.0],
+            initialCoordinates_t=[0.0],
+            numberOfODE2Coordinates=1,
+        )
+    )
+    # A unit mass keeps the mass matrix regular; the constraint prescribes
+    # the coordinate, so the element force does not depend on it.
+    mbs.AddObject(ObjectGenericODE2(nodeNumbers=[driven], massMatrix=np.eye(1)))
+    m_ground = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=ground, coordinate=0))
+    m_driven = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=driven, coordinate=0))
+
+    def imposed(mbs, t, item_number, offset):
+        return z_o * math.sin(omega * t)
+
+    mbs.AddObject(
+        CoordinateConstraint(
+            markerNumbers=[m_ground, m_driven], offsetUserFunction=imposed
+        )
+    )
+    connectors = CommittedConnectors(mbs)
+    connectors.add(MixElementLaw(parameters), [m_ground, m_driven], "element")
+
+    history: list[tuple[float, float]] = []
+    measured: dict = {}
+
+    def check_cycle(mbs, t):
+        cycles_done = len(history) + 1
+        if t < cycles_done * period - 1e-9 * period:
+            return True
+        loop = last_cycle(connectors.record("element"), period)
+        f_1, f_2, total, components = measure_cycle(loop, z_o)
+        history.append((total.stiffness, total.damping))
+        measured.update(f_1=f_1, f_2=f_2, total=total, components=components,
+                        loop=loop)
+        if len(history) >= 3:
+            s_prev, d_prev = history[-2]
+            if abs(total.stiffness - s_prev) <= tolerance * abs(s_prev) and abs(
+                total.damping - d_prev
+            ) <= tolerance * abs(d_prev):
+                measured["stable"] = True
+                return False  # stop the simulation after this step
+        return True
+
+    connectors.install(chain=check_cycle)
+    if post_newton is not None:
+        mbs.SetPostNewtonUserFunction(post_newton)
+    mbs.Assemble()
+
+    settings = exu.SimulationSettings()
+    settings.timeIntegration.numberOfSteps = int(max_cycles * steps_per_cycle)
+    settings.timeIntegration.endTime = max_cycles * period
+    settings.timeIntegration.verboseMode = 0
+    settings.timeIntegration.newton.useModifiedNewton = not full_newton
+    settings.timeIntegration.generalizedAlpha.spectralRadius = spectral_radius
+    settings.solution.file.write = False
+    settings.solution.sensors.active = False
+    settings.linearSolverType = exu.LinearSolverType.EXUdense
+    ok = mbs.SolveDynamic(
+        settings, solverType=exu.DynamicSolverType.GeneralizedAlpha
+    )
+    if not measured.get("stable"):
+        reason = "the solver failed" if not ok else "the cycle did not stabilise"
+        raise RuntimeError(
+            f"Exudyn rig at z_o={z_o:g} m, f={f:g} Hz: {reason} within "
+            f"{max_cycles} cycles"
+        )
+    return RigResult(
+        "exudyn", z_o, f, period / steps_per_cycle, len(history), measured["f_1"],
+        measured["f_2"], measured["total"], measured["components"],
+        measured["loop"], np.array(history),
+    )
