@@ -23,7 +23,13 @@ from .law import (
     MixElementLaw,
     mix_element_kernel,
 )
-from .parameters import DUMITRIU2016_REFERENCE, PARAMETER_UNITS, MixElementParameters
+from .parameters import (
+    DUMITRIU2016_REFERENCE,
+    PARAMETER_SETS,
+    PARAMETER_UNITS,
+    MixElementParameters,
+    parameter_set,
+)
 from .rig import CycleLoop, RigResult, measure_cycle, run_rig
 
 __all__ = [
@@ -38,6 +44,7 @@ __all__ = [
     "HarmonicResponse",
     "MixElementLaw",
     "MixElementParameters",
+    "PARAMETER_SETS",
     "PARAMETER_UNITS",
     "RigResult",
     "STATE_SIZE",
@@ -45,6 +52,7 @@ __all__ = [
     "harmonic_response",
     "measure_cycle",
     "mix_element_kernel",
+    "parameter_set",
     "run_rig",
     "stabilised_friction_amplitude",
 ]

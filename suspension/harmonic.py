@@ -93,6 +93,15 @@ class HarmonicResponse:
     total: ComponentResponse
 
     @property
+    def components(self) -> dict[str, ComponentResponse]:
+        """The elastic, viscous and friction responses by name."""
+        return {
+            "elastic": self.elastic,
+            "viscous": self.viscous,
+            "friction": self.friction,
+        }
+
+    @property
     def stiffness(self) -> float:
         """Total stiffness S = F_o / z_o, eq. (13) [N/m]."""
         return self.total.stiffness
@@ -177,6 +186,11 @@ def harmonic_response(
     eq. (53); the elastic branch stores but does not dissipate.
     """
     z_o, f = _check_operating_point(amplitude, frequency)
+    if not isinstance(parameters, MixElementParameters):
+        raise TypeError(
+            "harmonic_response needs MixElementParameters, got "
+            f"{type(parameters).__name__}"
+        )
     p = parameters
     omega = 2.0 * math.pi * f
 
@@ -190,6 +204,8 @@ def harmonic_response(
     f_vo_im = omega * p.c_v * z_o / (1.0 + r * r)
     f_vo = omega * p.c_v * z_o / math.sqrt(1.0 + r * r)
     e_v = math.pi * omega * p.c_v * z_o * z_o / (1.0 + r * r)
+    # D_v = E_v / (F_vo z_o) = pi / sqrt(1 + r^2); the printed eq. (36) carries
+    # a stray factor omega c_v.
     viscous = ViscousResponse(
         f_vo, e_v, f_vo / z_o, e_v / (f_vo * z_o), in_phase=f_vo_re,
         quadrature=f_vo_im,

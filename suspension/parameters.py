@@ -24,6 +24,8 @@ __all__ = [
     "MixElementParameters",
     "PARAMETER_UNITS",
     "DUMITRIU2016_REFERENCE",
+    "PARAMETER_SETS",
+    "parameter_set",
 ]
 
 #: SI unit of every field of :class:`MixElementParameters`.
@@ -143,3 +145,25 @@ DUMITRIU2016_REFERENCE = MixElementParameters(
     k_v=125e3,
     c_v=2e3,
 )
+
+#: Named parameter sets, each from one published source.
+PARAMETER_SETS: dict[str, MixElementParameters] = {
+    "dumitriu2016": DUMITRIU2016_REFERENCE,
+}
+
+
+def parameter_set(name: str) -> MixElementParameters:
+    """Return a named parameter set.
+
+    Raises
+    ------
+    ValueError
+        If ``name`` is not a key of :data:`PARAMETER_SETS`.
+    """
+    try:
+        return PARAMETER_SETS[name]
+    except KeyError:
+        raise ValueError(
+            f"unknown mix element parameter set {name!r}; allowed: "
+            + ", ".join(PARAMETER_SETS)
+        ) from None

@@ -22,8 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .harmonic import ComponentResponse, _check_operating_point
-from .law import COMPONENT_NAMES
-from .law import ElementHistory, MixElementLaw
+from .law import COMPONENT_NAMES, ElementHistory, MixElementLaw
 from .parameters import MixElementParameters
 
 __all__ = [
@@ -120,26 +119,12 @@ class RigResult:
         return self.total.damping
 
 
-def _refined_extreme(values: np.ndarray, largest: bool) -> float:
-    """Extreme of periodic samples, refined by a parabola through 3 samples."""
-    v = values if largest else -values
-    i = int(np.argmax(v))
-    n = v.size
-    left, mid, right = v[(i - 1) % n], v[i], v[(i + 1) % n]
-    curvature = left - 2.0 * mid + right
-    peak = mid
-    if curvature < 0:
-        offset = 0.5 * (left - right) / curvature
-        if abs(offset) <= 1.0:
-            peak = mid - 0.25 * (left - right) * offset
-    return float(peak if largest else -peak)
-
-
 def _loop_measures(z: np.ndarray, force: np.ndarray, amplitude: float):
-    # The loop is closed: the last sample repeats the phase of the first, so
-    # the periodic peak search uses all samples but the last.
-    f_1 = _refined_extreme(force[:-1], largest=True)
-    f_2 = -_refined_extreme(force[:-1], largest=False)
+    # Plain sample extremes: a sample misses the peak of a smooth force by a
+    # relative (w dt)^2/8, and the friction force peaks in a cusp at the
+    # reversal, where a parabolic refinement would overshoot.
+    f_1 = float(np.max(force))
+    f_2 = -float(np.min(force))
     f_o = 0.5 * (f_1 + f_2)
     energy = float(np.sum(0.5 * (force[1:] + force[:-1]) * np.diff(z)))
     stiffness = f_o / amplitude
@@ -165,9 +150,9 @@ def measure_cycle(loop: CycleLoop, amplitude: float):
 
     Notes
     -----
-    The peaks are refined by a parabola through the largest sample and its
-    neighbours; the energy is the loop integral of F dz by the trapezoidal
-    rule. Both errors fall as the square of the time step.
+    The peaks are the extreme samples; the energy is the loop integral of
+    F dz by the trapezoidal rule. Both errors fall as the square of the time
+    step.
     """
     f_1, f_2, total = _loop_measures(loop.z, loop.force, amplitude)
     components = {

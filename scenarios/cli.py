@@ -1,0 +1,198 @@
+"""The ``railride`` command line.
+
+Errors in what the user gave (a bad file, value, unit or option) print one
+line, ``railride: error: ...``, and exit with status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from importlib import resources
+from pathlib import Path
+
+from suspension import PARAMETER_UNITS
+
+from .loader import ScenarioError, load_scenario
+from .units import UnitError, parse_quantity
+
+__all__ = ["main"]
+
+
+class UsageError(Exception):
+    """A command-line problem reported in one line with exit status 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit 2
+        raise UsageError(f"{message} (see {self.prog} --help)")
+
+
+def _parse_params(items: list[str]) -> dict[str, float]:
+    overrides = {}
+    for item in items or []:
+        name, sep, value = item.partition("=")
+        name = name.strip()
+        if not sep:
+            raise UsageError(f"--param {item!r} is not NAME=VALUE (e.g. k_e1=660kN/m)")
+        if name not in PARAMETER_UNITS:
+            raise UsageError(
+                f"--param {name!r} is not a mix element parameter; allowed: "
+                + ", ".join(PARAMETER_UNITS)
+            )
+        overrides[name] = parse_quantity(value.strip(), PARAMETER_UNITS[name],
+                                         f"--param {name}")
+    return overrides
+
+
+def _component_dict(response) -> dict:
+    keys = ("force_amplitude", "energy_per_cycle", "stiffness", "damping")
+    return {k: getattr(response, k) for k in keys}
+
+
+def _cmd_element(args) -> int:
+    from suspension import DUMITRIU2016_REFERENCE, harmonic_response, run_rig
+
+    params = DUMITRIU2016_REFERENCE.replace(**_parse_params(args.param))
+    amplitude = parse_quantity(args.amplitude, "m", "--amplitude")
+    frequency = parse_quantity(args.frequency, "Hz", "--frequency")
+    if args.method == "closed-form":
+        response = harmonic_response(params, amplitude, frequency)
+    elif args.method == "rig":
+        response = run_rig(params, amplitude, frequency, args.steps_per_cycle)
+    else:
+        from vehicle.element_rig import run_exudyn_rig
+
+        response = run_exudyn_rig(params, amplitude, frequency, args.steps_per_cycle)
+    total = response.total
+    components = {n: _component_dict(c) for n, c in response.components.items()}
+    if args.json:
+        print(json.dumps({
+            "method": args.method,
+            "amplitude": amplitude,
+            "frequency": frequency,
+            "parameters": params.as_dict(),
+            **_component_dict(total),
+            "components": components,
+            "units": {"amplitude": "m", "frequency": "Hz", "stiffness": "N/m",
+                      "damping": "-", "force_amplitude": "N",
+                      "energy_per_cycle": "J",
+                      "parameters": PARAMETER_UNITS},
+        }, indent=2))
+        return 0
+    print(f"mix element, {args.method}, z_o = {amplitude * 1e3:g} mm, "
+          f"f = {frequency:g} Hz")
+    print(f"  stiffness S = {total.stiffness / 1e6:.4f} kN/mm   "
+          f"damping D = {total.damping:.4f}")
+    print(f"  force amplitude F_o = {total.force_amplitude / 1e3:.4f} kN   "
+          f"energy per cycle E = {total.energy_per_cycle:.4f} J")
+    for name, c in components.items():
+        print(f"  {name:<9} F = {c['force_amplitude'] / 1e3:8.4f} kN   "
+              f"E = {c['energy_per_cycle']:8.4f} J   "
+              f"S = {c['stiffness'] / 1e3:9.3f} kN/m   D = {c['damping']:.4f}")
+    return 0
+
+
+def _shipped() -> list[Path]:
+    folder = resources.files("scenarios")
+    return sorted(Path(str(p)) for p in folder.iterdir() if p.name.endswith(".toml"))
+
+
+def _resolve_file(name: str) -> Path:
+    path = Path(name)
+    if path.exists():
+        return path
+    for shipped in _shipped():
+        if shipped.name == name or shipped.stem == name:
+            return shipped
+    return path  # the loader reports it missing
+
+
+def _cmd_run(args) -> int:
+    from .kinds import RUNNERS
+    from .runner import run_folder
+
+    scenario = load_scenario(_resolve_file(args.file))
+    with run_folder(scenario, args.results, args.run) as out:
+        RUNNERS[scenario.kind](scenario, out, progress=not args.quiet)
+    return 0
+
+
+def _cmd_validate(args) -> int:
+    scenario = load_scenario(_resolve_file(args.file))
+    print(f"{scenario.path}: valid scenario {scenario.name!r} of kind {scenario.kind!r}")
+    return 0
+
+
+def _cmd_list(args) -> int:
+    for path in _shipped():
+        try:
+            scenario = load_scenario(path)
+            summary = scenario.section("scenario")["description"].strip().split("\n")[0]
+            print(f"{path.name:<32} {scenario.kind:<16} {summary}")
+        except ScenarioError as error:  # a shipped file must load; say so
+            print(f"{path.name:<32} INVALID: {error}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``railride`` and its sub-commands."""
+    parser = _Parser(prog="railride", description=(
+        "Railway vehicle vertical dynamics with a nonlinear mix coil-spring + "
+        "rubber secondary suspension (Exudyn)."))
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    run = sub.add_parser("run", help="run a scenario file, write results/")
+    run.add_argument("file", help="scenario TOML file (or a shipped scenario's name)")
+    run.add_argument("--results", default="results", help="results root folder")
+    run.add_argument("--run", default=None, help="run name (default: UTC time)")
+    run.add_argument("--quiet", action="store_true", help="no progress display")
+    run.set_defaults(func=_cmd_run)
+
+    validate = sub.add_parser("validate", help="check a scenario without running it")
+    validate.add_argument("file")
+    validate.set_defaults(func=_cmd_validate)
+
+    listing = sub.add_parser("list", help="list the shipped scenarios")
+    listing.set_defaults(func=_cmd_list)
+
+    element = sub.add_parser(
+        "element", help="stiffness and damping of the mix element at one point")
+    element.add_argument("--amplitude", required=True,
+                         help='displacement amplitude, e.g. "10 mm"')
+    element.add_argument("--frequency", required=True, help='e.g. "1 Hz"')
+    element.add_argument("--method", choices=("closed-form", "rig", "exudyn"),
+                         default="closed-form",
+                         help="closed form eqs. (13)-(53) (default), numpy rig, "
+                         "or Exudyn rig")
+    element.add_argument("--param", action="append", metavar="NAME=VALUE",
+                         help="override a parameter of the reference set: "
+                         + ", ".join(PARAMETER_UNITS) + " (repeatable)")
+    element.add_argument("--steps-per-cycle", type=int, default=1000,
+                         help="time steps per cycle of the rigs")
+    element.add_argument("--json", action="store_true",
+                         help="print one JSON object in SI units")
+    element.set_defaults(func=_cmd_element)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``railride`` console script."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+        return args.func(args)
+    except (UsageError, ScenarioError, UnitError, ValueError, FileExistsError) as error:
+        message = str(error).strip().replace("\n", " ")
+        if not message.startswith("railride"):
+            message = f"railride: error: {message}"
+        print(message, file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("railride: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
