@@ -121,7 +121,8 @@ def _cmd_run(args) -> int:
 
 def _cmd_validate(args) -> int:
     scenario = load_scenario(_resolve_file(args.file))
-    print(f"{scenario.path}: valid scenario {scenario.name!r} of kind {scenario.kind!r}")
+    print(f"{scenario.path}: valid scenario {scenario.name!r} "
+          f"of kind {scenario.kind!r}")
     return 0
 
 

@@ -118,7 +118,9 @@ def run_folder(scenario: Scenario, results: str | Path, run: str | None = None):
             f"run folder {final} exists already; choose another --run name"
         )
     final.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(dir=final.parent, prefix=f".{run}.", suffix=".partial"))
+    staging = Path(
+        tempfile.mkdtemp(dir=final.parent, prefix=f".{run}.", suffix=".partial")
+    )
     try:
         if scenario.source:
             atomic_write_text(staging / "scenario.toml", scenario.source)

@@ -77,6 +77,7 @@ def run_exudyn_rig(
     full_newton: bool = False,
     spectral_radius: float = 0.9,
     post_newton=None,
+    keep: dict | None = None,
 ) -> RigResult:
     """Drive the element in Exudyn (generalized-alpha) until stabilised.
 
@@ -104,6 +105,9 @@ def run_exudyn_rig(
         ``post_newton(mbs, t) -> [error, recommended_step]``, installed as
         Exudyn's post-Newton function; tests use it to force repeated and
         rejected steps.
+    keep : dict, optional
+        If given, receives the run's ``CommittedConnectors`` under
+        "connectors" (the committed history of the element).
 
     Returns
     -------
@@ -157,6 +161,8 @@ def run_exudyn_rig(
     )
     connectors = CommittedConnectors(mbs)
     connectors.add(MixElementLaw(parameters), [m_ground, m_driven], "element")
+    if keep is not None:
+        keep["connectors"] = connectors
 
     history: list[tuple[float, float]] = []
     measured: dict = {}
@@ -192,7 +198,7 @@ def run_exudyn_rig(
     settings.timeIntegration.generalizedAlpha.spectralRadius = spectral_radius
     settings.solution.file.write = False
     settings.solution.sensors.active = False
-    settings.linearSolverType = exu.LinearSolverType.EXUdense
+    settings.linearSolver.solverType = exu.LinearSolverType.EXUdense
     ok = mbs.SolveDynamic(
         settings, solverType=exu.DynamicSolverType.GeneralizedAlpha
     )
