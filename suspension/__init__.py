@@ -8,8 +8,10 @@ response, eqs. (13)-(53); :func:`run_rig` drives the law on a numpy rig.
 
 from .harmonic import (
     ComponentResponse,
+    EquivalentLinear,
     HarmonicResponse,
     ViscousResponse,
+    equivalent_linear,
     harmonic_response,
     stabilised_friction_amplitude,
 )
@@ -40,6 +42,7 @@ __all__ = [
     "ElementHistory",
     "ElementResponse",
     "ElementState",
+    "EquivalentLinear",
     "FLOAT_MATH",
     "HarmonicResponse",
     "MixElementLaw",
@@ -49,6 +52,7 @@ __all__ = [
     "RigResult",
     "STATE_SIZE",
     "ViscousResponse",
+    "equivalent_linear",
     "harmonic_response",
     "measure_cycle",
     "mix_element_kernel",

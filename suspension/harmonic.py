@@ -24,6 +24,8 @@ __all__ = [
     "HarmonicResponse",
     "harmonic_response",
     "stabilised_friction_amplitude",
+    "EquivalentLinear",
+    "equivalent_linear",
 ]
 
 
@@ -232,3 +234,59 @@ def harmonic_response(
     energy = e_v + e_f
     total = ComponentResponse(f_o, energy, f_o / z_o, energy / (f_o * z_o))
     return HarmonicResponse(z_o, f, elastic, viscous, friction, total)
+
+
+@dataclass(frozen=True)
+class EquivalentLinear:
+    """Kelvin-Voigt element with the same harmonic response as the mix element.
+
+    Attributes
+    ----------
+    stiffness : float
+        Spring k of the Kelvin-Voigt element [N/m].
+    damping : float
+        Dashpot c of the Kelvin-Voigt element [N*s/m].
+    amplitude : float
+        Amplitude it was matched at [m].
+    frequency : float
+        Frequency it was matched at [Hz].
+    """
+
+    stiffness: float
+    damping: float
+    amplitude: float
+    frequency: float
+
+
+def equivalent_linear(
+    parameters: MixElementParameters, amplitude: float, frequency: float
+) -> EquivalentLinear:
+    """Harmonically equivalent Kelvin-Voigt element at one operating point.
+
+    A Kelvin-Voigt element F = k z + c dz/dt under z = z_o sin(wt) has force
+    amplitude z_o sqrt(k^2 + (c w)^2) and dissipates pi c w z_o^2 per cycle,
+    so it has S = sqrt(k^2 + (c w)^2) and D = pi c w / S. Matching the mix
+    element's closed-form S and D, eqs. (13)-(14), gives
+    c = D S / (pi w) and k = S sqrt(1 - (D/pi)^2).
+
+    Parameters
+    ----------
+    parameters : MixElementParameters
+        Mix element parameters.
+    amplitude : float
+        Displacement amplitude z_o > 0 [m].
+    frequency : float
+        Frequency > 0 [Hz].
+
+    Returns
+    -------
+    EquivalentLinear
+        k [N/m] and c [N*s/m].
+    """
+    response = harmonic_response(parameters, amplitude, frequency)
+    s, d = response.stiffness, response.damping
+    omega = 2.0 * math.pi * response.frequency
+    return EquivalentLinear(
+        s * math.sqrt(1.0 - (d / math.pi) ** 2), d * s / (math.pi * omega),
+        response.amplitude, response.frequency,
+    )

@@ -1,0 +1,68 @@
+"""Element benchmarks: law throughput and the Exudyn rig's wall time.
+
+Run: python benchmarks/bench_element.py [--repeat N]
+Prints a table; medians of N repeats (this machine is shared and noisy).
+"""
+
+import argparse
+import statistics
+import time
+
+import numpy as np
+
+from suspension import DUMITRIU2016_REFERENCE, MixElementLaw, run_rig
+from vehicle.element_rig import run_exudyn_rig
+
+P = DUMITRIU2016_REFERENCE
+
+
+def median_time(function, repeat):
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        function()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--repeat", type=int, default=5)
+    args = parser.parse_args()
+    law = MixElementLaw(P)
+    n = 100_000
+    t = np.arange(1, n + 1) * 1e-3
+    z = 0.01 * np.sin(2 * np.pi * t)
+    kernel, constants = law.kernel, law.constants
+    state = law.initial_state().as_tuple()
+
+    def raw_kernel():
+        s = state
+        for ti, zi in zip(t.tolist(), z.tolist(), strict=True):
+            s = kernel(constants, s, zi, ti)[-1]
+
+    rows = []
+    dt = median_time(lambda: law.run(t, z), args.repeat)
+    rows.append(("law.run (history helper)", f"{n / dt:,.0f} evaluations/s"))
+    dt = median_time(raw_kernel, args.repeat)
+    rows.append(("kernel, plain loop", f"{n / dt:,.0f} evaluations/s"))
+    steps = 1000
+    rig = run_rig(P, 0.01, 1.0, steps)
+    dt = median_time(lambda: run_rig(P, 0.01, 1.0, steps), args.repeat)
+    rows.append((f"numpy rig, 10 mm 1 Hz, {steps} steps/cycle, {rig.cycles} cycles",
+                 f"{dt * 1e3:.1f} ms, {rig.cycles * steps / dt:,.0f} steps/s"))
+    for steps in (200, 1000):
+        ex = run_exudyn_rig(P, 0.01, 1.0, steps)
+        simulated = ex.cycles * 1.0
+        dt = median_time(lambda s=steps: run_exudyn_rig(P, 0.01, 1.0, s), args.repeat)
+        rows.append((f"Exudyn rig, 10 mm 1 Hz, h = {1 / steps * 1e3:g} ms",
+                     f"{dt / simulated * 1e3:.1f} ms wall per simulated s "
+                     f"({ex.cycles * steps / dt:,.0f} steps/s)"))
+    width = max(len(r[0]) for r in rows)
+    print(f"{'benchmark':<{width}}  result (median of {args.repeat})")
+    for name, value in rows:
+        print(f"{name:<{width}}  {value}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,218 @@
+"""Parameters of the reference passenger coach, SI units, each with its source.
+
+Vertical plane, about static equilibrium. Masses, inertias and geometry start
+from the Manchester benchmark coach (vehicle 1) of Iwnicki (1998); the
+secondary suspension is the Y32-type arrangement of Dumitriu (2016): two mix
+coil-spring + rubber elements per bogie in parallel with a vertical
+hydraulic damper. Values with no published source are marked as assumptions.
+
+References
+----------
+.. [1] S. Iwnicki, "Manchester benchmarks for rail vehicle simulation",
+   Vehicle System Dynamics 30(3-4), 1998, 295-313.
+   doi:10.1080/00423119808969454
+.. [2] M. Dumitriu, Archive of Mechanical Engineering 63(1), 2016.
+   doi:10.1515/meceng-2016-0002
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field, fields
+
+from suspension import DUMITRIU2016_REFERENCE, MixElementParameters
+
+__all__ = [
+    "CoachParameters",
+    "REFERENCE_COACH",
+    "COACH_UNITS",
+    "COACH_SOURCES",
+]
+
+#: SI unit of every scalar field of :class:`CoachParameters`.
+COACH_UNITS: dict[str, str] = {
+    "carbody_mass": "kg",
+    "carbody_pitch_inertia": "kg*m^2",
+    "carbody_length": "m",
+    "pivot_distance": "m",
+    "carbody_bending_frequency": "Hz",
+    "carbody_bending_damping_ratio": "",
+    "bogie_mass": "kg",
+    "bogie_pitch_inertia": "kg*m^2",
+    "wheelbase": "m",
+    "primary_stiffness": "N/m",
+    "primary_damping": "N*s/m",
+    "secondary_damping": "N*s/m",
+    "mix_elements_per_bogie": "",
+}
+
+#: Where each value of :data:`REFERENCE_COACH` comes from.
+COACH_SOURCES: dict[str, str] = {
+    "carbody_mass": "Iwnicki 1998, Manchester benchmark vehicle 1: 32 000 kg",
+    "carbody_pitch_inertia": "Iwnicki 1998: 1.97e6 kg m^2",
+    "carbody_length": "assumption: 26.4 m, length over body of a UIC-Z1 type "
+    "coach with 19 m bogie pivot distance (not given in the benchmark)",
+    "pivot_distance": "Iwnicki 1998: bogie pivot spacing 19 m",
+    "carbody_bending_frequency": "Dumitriu 2016, Section 5: first symmetric "
+    "bending mode of the carbody near 8 Hz",
+    "carbody_bending_damping_ratio": "assumption: 2 % structural damping, a "
+    "typical value for steel carbodies",
+    "bogie_mass": "Iwnicki 1998: 2 615 kg",
+    "bogie_pitch_inertia": "Iwnicki 1998: 1 476 kg m^2",
+    "wheelbase": "Iwnicki 1998: 2.56 m",
+    "primary_stiffness": "Iwnicki 1998: 1.22 MN/m per axlebox, two axleboxes "
+    "per wheelset",
+    "primary_damping": "Iwnicki 1998: 4 kN s/m per axlebox, two per wheelset",
+    "secondary_damping": "Iwnicki 1998: vertical secondary damper 20 kN s/m per "
+    "side, two sides per bogie",
+    "mix_elements_per_bogie": "Dumitriu 2016, Section 2: Y32-type bogie, one mix "
+    "element per side",
+    "mix_element": "Dumitriu 2016, Section 5 reference set",
+}
+
+_RULES = {
+    "carbody_mass": (False, "> 0 kg"),
+    "carbody_pitch_inertia": (False, "> 0 kg*m^2"),
+    "carbody_length": (False, "> 0 m"),
+    "pivot_distance": (False, "> 0 m and < carbody_length"),
+    "carbody_bending_frequency": (False, "> 0 Hz"),
+    "carbody_bending_damping_ratio": (True, ">= 0 and < 1"),
+    "bogie_mass": (False, "> 0 kg"),
+    "bogie_pitch_inertia": (False, "> 0 kg*m^2"),
+    "wheelbase": (False, "> 0 m and < pivot_distance"),
+    "primary_stiffness": (False, "> 0 N/m"),
+    "primary_damping": (True, ">= 0 N*s/m"),
+    "secondary_damping": (True, ">= 0 N*s/m"),
+    "mix_elements_per_bogie": (False, "a positive integer"),
+}
+
+
+@dataclass(frozen=True)
+class CoachParameters:
+    """A passenger coach in the vertical plane, SI units.
+
+    Parameters
+    ----------
+    carbody_mass : float
+        Carbody mass, uniform along its length [kg].
+    carbody_pitch_inertia : float
+        Carbody pitch moment of inertia about its centre [kg*m^2].
+    carbody_length : float
+        Length of the carbody beam [m].
+    pivot_distance : float
+        Distance between the two bogie pivots (secondary suspension points),
+        symmetric about the carbody centre [m].
+    carbody_bending_frequency : float
+        First symmetric bending frequency of the free-free carbody [Hz].
+    carbody_bending_damping_ratio : float
+        Modal damping ratio of the bending mode [-].
+    bogie_mass : float
+        Bogie frame mass [kg].
+    bogie_pitch_inertia : float
+        Bogie pitch moment of inertia [kg*m^2].
+    wheelbase : float
+        Distance between the two wheelsets of a bogie [m].
+    primary_stiffness : float
+        Vertical primary stiffness per wheelset [N/m].
+    primary_damping : float
+        Vertical primary damping per wheelset [N*s/m].
+    secondary_damping : float
+        Vertical hydraulic damper per bogie, in parallel with the mix
+        elements [N*s/m].
+    mix_elements_per_bogie : int
+        Mix elements per bogie, in parallel [-].
+    mix_element : MixElementParameters
+        Parameters of one mix element.
+
+    Raises
+    ------
+    ValueError
+        If a value is not finite or out of range; the message names the field
+        and the allowed range.
+    """
+
+    carbody_mass: float = 32_000.0
+    carbody_pitch_inertia: float = 1.97e6
+    carbody_length: float = 26.4
+    pivot_distance: float = 19.0
+    carbody_bending_frequency: float = 8.0
+    carbody_bending_damping_ratio: float = 0.02
+    bogie_mass: float = 2_615.0
+    bogie_pitch_inertia: float = 1_476.0
+    wheelbase: float = 2.56
+    primary_stiffness: float = 2 * 1.22e6
+    primary_damping: float = 2 * 4.0e3
+    secondary_damping: float = 2 * 20.0e3
+    mix_elements_per_bogie: int = 2
+    mix_element: MixElementParameters = field(default=DUMITRIU2016_REFERENCE)
+
+    def __post_init__(self) -> None:
+        for name, (zero_ok, rule) in _RULES.items():
+            raw = getattr(self, name)
+            try:
+                value = float(raw)
+            except (TypeError, ValueError):
+                raise ValueError(
+                    f"coach parameter {name}={raw!r} is not a number; allowed: "
+                    f"{name} {rule}"
+                ) from None
+            bad = not math.isfinite(value) or value < 0 or (value == 0 and not zero_ok)
+            if name == "carbody_bending_damping_ratio":
+                bad = bad or value >= 1
+            if name == "mix_elements_per_bogie":
+                bad = bad or value != int(value)
+                value = int(value) if not bad else value
+            if bad:
+                raise ValueError(
+                    f"coach parameter {name}={raw!r} {COACH_UNITS[name]} is out of "
+                    f"range; allowed: {name} {rule}".replace("  ", " ")
+                )
+            object.__setattr__(self, name, value)
+        if self.pivot_distance >= self.carbody_length:
+            raise ValueError(
+                f"coach parameter pivot_distance={self.pivot_distance:g} m must be "
+                f"less than carbody_length={self.carbody_length:g} m"
+            )
+        if self.wheelbase >= self.pivot_distance:
+            raise ValueError(
+                f"coach parameter wheelbase={self.wheelbase:g} m must be less than "
+                f"pivot_distance={self.pivot_distance:g} m"
+            )
+        if not isinstance(self.mix_element, MixElementParameters):
+            raise ValueError(
+                "coach parameter mix_element must be MixElementParameters, got "
+                f"{type(self.mix_element).__name__}"
+            )
+
+    def replace(self, **changes) -> CoachParameters:
+        """Return a copy with some fields changed (validated again).
+
+        Raises
+        ------
+        ValueError
+            If a name is not a field.
+        """
+        names = [f.name for f in fields(self)]
+        for key in changes:
+            if key not in names:
+                raise ValueError(
+                    f"unknown coach parameter {key!r}; allowed: " + ", ".join(names)
+                )
+        return dataclasses.replace(self, **changes)
+
+    def as_dict(self) -> dict:
+        """All values in SI units (the mix element as a nested dict)."""
+        return dataclasses.asdict(self)
+
+    @property
+    def wheelset_positions(self) -> tuple[float, float, float, float]:
+        """Wheelset positions ahead of the carbody centre, leading first [m]."""
+        l_c, a = self.pivot_distance / 2, self.wheelbase / 2
+        return (l_c + a, l_c - a, -l_c + a, -l_c - a)
+
+
+#: The reference coach: Manchester benchmark vehicle 1 masses and geometry
+#: (Iwnicki 1998) with the Y32-type mix element secondary suspension of
+#: Dumitriu (2016); see :data:`COACH_SOURCES`.
+REFERENCE_COACH = CoachParameters()

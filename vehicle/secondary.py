@@ -1,0 +1,107 @@
+"""Secondary suspension variants: the mix elements, or a linear stand-in.
+
+- ``nonlinear``: the mix elements of the coach (the hysteretic law), in
+  parallel with the hydraulic damper.
+- ``linear``: a Kelvin-Voigt element of given k and c in place of each mix
+  element, in parallel with the hydraulic damper.
+- ``equivalent-linear``: the Kelvin-Voigt element whose closed-form stiffness
+  and damping equal the mix element's at a chosen amplitude and frequency
+  (:func:`suspension.equivalent_linear`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from suspension import equivalent_linear
+
+from .parameters import CoachParameters
+
+__all__ = ["SecondarySuspension", "VARIANTS"]
+
+#: The variants a run can select.
+VARIANTS = ("nonlinear", "linear", "equivalent-linear")
+
+
+@dataclass(frozen=True)
+class SecondarySuspension:
+    """Which secondary suspension a run uses, and its linear constants.
+
+    Parameters
+    ----------
+    variant : str
+        One of :data:`VARIANTS`.
+    stiffness : float
+        Kelvin-Voigt stiffness per element for ``linear``; default
+        (k_e1 + k_e2)/2 of the mix element, eqs. (17)-(18) [N/m].
+    damping : float
+        Kelvin-Voigt damping per element for ``linear``; default c_v [N*s/m].
+    amplitude : float
+        Amplitude at which ``equivalent-linear`` matches the mix element [m].
+    frequency : float
+        Frequency at which ``equivalent-linear`` matches [Hz].
+
+    Raises
+    ------
+    ValueError
+        For an unknown variant or a negative or non-finite constant.
+    """
+
+    variant: str = "nonlinear"
+    stiffness: float | None = None
+    damping: float | None = None
+    amplitude: float = 0.010
+    frequency: float = 1.0
+
+    def __post_init__(self) -> None:
+        if self.variant not in VARIANTS:
+            raise ValueError(
+                f"unknown secondary suspension variant {self.variant!r}; allowed: "
+                + ", ".join(VARIANTS)
+            )
+        for name, unit, positive in (("stiffness", "N/m", True),
+                                     ("damping", "N*s/m", False),
+                                     ("amplitude", "m", True),
+                                     ("frequency", "Hz", True)):
+            value = getattr(self, name)
+            if value is None:
+                continue
+            if not math.isfinite(value) or value < 0 or (positive and value == 0):
+                rule = "> 0" if positive else ">= 0"
+                raise ValueError(
+                    f"secondary suspension {name}={value!r} {unit} is out of range; "
+                    f"allowed: {name} {rule} {unit}"
+                )
+
+    @property
+    def is_linear(self) -> bool:
+        """True for the Kelvin-Voigt variants."""
+        return self.variant != "nonlinear"
+
+    def kelvin_voigt(self, params: CoachParameters) -> tuple[float, float]:
+        """(k [N/m], c [N*s/m]) per element of a linear variant.
+
+        For ``nonlinear`` this is the equivalent-linear element: what the
+        linearised vehicle (modes, frequency-domain path) uses in its place.
+        """
+        element = params.mix_element
+        if self.variant == "linear":
+            k = self.stiffness
+            if k is None:
+                k = 0.5 * (element.k_e1 + element.k_e2)
+            c = element.c_v if self.damping is None else self.damping
+            return float(k), float(c)
+        eq = equivalent_linear(element, self.amplitude, self.frequency)
+        return eq.stiffness, eq.damping
+
+    def describe(self, params: CoachParameters) -> str:
+        """One line for reports."""
+        k, c = self.kelvin_voigt(params)
+        if self.variant == "nonlinear":
+            return "nonlinear mix elements (Dumitriu 2016)"
+        if self.variant == "linear":
+            return f"linear Kelvin-Voigt, k = {k / 1e3:.1f} kN/m, c = {c / 1e3:.2f} kNs/m"
+        return (f"equivalent-linear at {self.amplitude * 1e3:g} mm, "
+                f"{self.frequency:g} Hz: k = {k / 1e3:.1f} kN/m, "
+                f"c = {c / 1e3:.2f} kNs/m")
