@@ -94,6 +94,64 @@ def _cmd_element(args) -> int:
     return 0
 
 
+def _cmd_modes(args) -> int:
+    from vehicle.equations import classify_modes, vehicle_equations
+    from vehicle.model import exudyn_modes
+    from vehicle.secondary import SecondarySuspension
+
+    from .vehicle_config import COACH_SETS, coach_parameters, secondary_variants
+
+    if args.file:
+        scenario = load_scenario(_resolve_file(args.file))
+        if "vehicle" not in scenario.values:
+            raise UsageError(
+                f"{args.file}: a {scenario.kind!r} scenario has no vehicle; "
+                "railride modes needs a coach scenario")
+        params = coach_parameters(scenario.section("vehicle"),
+                                  scenario.section("element"))
+        secondaries = secondary_variants(scenario.section("secondary"))
+    else:
+        params, secondaries = COACH_SETS["reference-coach"], [SecondarySuspension()]
+    report = []
+    for secondary in secondaries:
+        eq = vehicle_equations(params, secondary)
+        if args.method == "exudyn":
+            modes = classify_modes(eq, *exudyn_modes(params, secondary))
+        else:
+            modes = eq.modes()
+        k, c = secondary.kelvin_voigt(params)
+        report.append({
+            "variant": secondary.variant,
+            "linearisation": (
+                "mix elements replaced by their equivalent-linear Kelvin-Voigt "
+                f"elements at {secondary.amplitude:g} m, {secondary.frequency:g} Hz"
+                if secondary.variant == "nonlinear" else "linear"),
+            "element_stiffness": k,
+            "element_damping": c,
+            "modes": [{"name": m.name, "frequency": m.frequency,
+                       "damping_ratio": m.damping_ratio} for m in modes],
+        })
+    if args.json:
+        data = {"method": args.method, "parameters": params.as_dict(),
+                "units": {"frequency": "Hz", "damping_ratio": "-",
+                          "element_stiffness": "N/m", "element_damping": "N*s/m"}}
+        if len(report) == 1:
+            data.update(report[0])
+        else:
+            data["variants"] = report
+        print(json.dumps(data, indent=2))
+        return 0
+    for entry, secondary in zip(report, secondaries, strict=True):
+        print(f"coach modes ({args.method}), secondary: "
+              f"{secondary.describe(params)}")
+        if secondary.variant == "nonlinear":
+            print(f"  linearised: {entry['linearisation']}")
+        print(f"  {'mode':<30} {'f [Hz]':>8} {'damping ratio [-]':>18}")
+        for m in entry["modes"]:
+            print(f"  {m['name']:<30} {m['frequency']:8.3f} {m['damping_ratio']:18.3f}")
+    return 0
+
+
 def _shipped() -> list[Path]:
     folder = resources.files("scenarios")
     return sorted(Path(str(p)) for p in folder.iterdir() if p.name.endswith(".toml"))
@@ -157,6 +215,17 @@ def build_parser() -> argparse.ArgumentParser:
 
     listing = sub.add_parser("list", help="list the shipped scenarios")
     listing.set_defaults(func=_cmd_list)
+
+    modes = sub.add_parser(
+        "modes", help="natural frequencies and damping of the linearised coach")
+    modes.add_argument("file", nargs="?", help="coach scenario (default: the "
+                       "reference coach with the nonlinear secondary)")
+    modes.add_argument("--method", choices=("exudyn", "numpy"), default="exudyn",
+                       help="Exudyn's eigenvalue analysis (default) or the "
+                       "hand-assembled equations")
+    modes.add_argument("--json", action="store_true",
+                       help="print one JSON object in SI units")
+    modes.set_defaults(func=_cmd_modes)
 
     element = sub.add_parser(
         "element", help="stiffness and damping of the mix element at one point")

@@ -5,7 +5,7 @@ Importing this module registers every kind's schema with the loader.
 
 from __future__ import annotations
 
-from . import element_study
+from . import element_study, ride  # noqa: F401  (registers the kinds)
 
 __all__ = ["RUNNERS"]
 

@@ -1,5 +1,6 @@
-"""The carbody as a free-free Euler-Bernoulli beam: rigid bounce and pitch plus
-the first symmetric bending mode.
+"""The carbody as a free-free Euler-Bernoulli beam.
+
+Rigid bounce and pitch plus the first symmetric bending mode.
 
 The vertical displacement at a position x ahead of the carbody centre is
 

@@ -38,8 +38,8 @@ from exudyn.itemInterface import (
 
 from suspension import MixElementLaw
 
-from .equations import BOGIES, COORDINATES, bogie_matrices, vehicle_equations
 from .carbody import carbody_matrices
+from .equations import BOGIES, COORDINATES, bogie_matrices
 from .exudyn_connector import CommittedConnectors
 from .parameters import CoachParameters
 from .response import VehicleResponse
@@ -321,8 +321,15 @@ def simulate(
     if not secondary.is_linear or chain is not None:
         model.connectors.install(chain=chain)
     mbs.Assemble()
-    ok = mbs.SolveDynamic(_settings(model, spectral_radius, newton),
-                          solverType=exu.DynamicSolverType.GeneralizedAlpha)
+    # Exudyn warns that user functions allocate memory every step; that is
+    # known and measured (benchmarks/), not news for every run.
+    previous = exu.config.suppressWarnings
+    exu.config.suppressWarnings = True
+    try:
+        ok = mbs.SolveDynamic(_settings(model, spectral_radius, newton),
+                              solverType=exu.DynamicSolverType.GeneralizedAlpha)
+    finally:
+        exu.config.suppressWarnings = previous
     if not ok:
         raise RuntimeError(
             f"the Exudyn solver failed (speed {speed:g} m/s, step {time_step:g} s); "

@@ -101,7 +101,8 @@ class SecondarySuspension:
         if self.variant == "nonlinear":
             return "nonlinear mix elements (Dumitriu 2016)"
         if self.variant == "linear":
-            return f"linear Kelvin-Voigt, k = {k / 1e3:.1f} kN/m, c = {c / 1e3:.2f} kNs/m"
+            return (f"linear Kelvin-Voigt, k = {k / 1e3:.1f} kN/m, "
+                    f"c = {c / 1e3:.2f} kNs/m")
         return (f"equivalent-linear at {self.amplitude * 1e3:g} mm, "
                 f"{self.frequency:g} Hz: k = {k / 1e3:.1f} kN/m, "
                 f"c = {c / 1e3:.2f} kNs/m")

@@ -195,11 +195,15 @@ class TrackProfile:
         Rail height, positive upward [m].
     description : str
         Where the profile came from.
+    level_start : bool
+        The profile starts level (zero slope at s = 0), as a ramped-in
+        profile does; the spline is then clamped there.
     """
 
     distance: np.ndarray
     height: np.ndarray
     description: str = ""
+    level_start: bool = False
     _spline: CubicSpline = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -208,7 +212,9 @@ class TrackProfile:
         _check_samples(s, z, "profile")
         object.__setattr__(self, "distance", s)
         object.__setattr__(self, "height", z)
-        object.__setattr__(self, "_spline", CubicSpline(s, z, bc_type="natural"))
+        start = (1, 0.0) if self.level_start else (2, 0.0)
+        object.__setattr__(self, "_spline",
+                           CubicSpline(s, z, bc_type=(start, (2, 0.0))))
 
     @property
     def length(self) -> float:
@@ -259,14 +265,16 @@ class TrackProfile:
             inside = s < ramp_length
             window[inside] = 0.5 * (1 - np.cos(np.pi * s[inside] / ramp_length))
         return TrackProfile(self.distance, self.height * window,
-                            f"{self.description}, ramped in over {ramp_length:g} m")
+                            f"{self.description}, ramped in over {ramp_length:g} m",
+                            level_start=ramp_length > 0)
 
     def __add__(self, other: TrackProfile) -> TrackProfile:
         if not (other.distance.shape == self.distance.shape
                 and np.allclose(other.distance, self.distance)):
             raise ValueError("profiles can be added only on the same distance grid")
         return TrackProfile(self.distance, self.height + other.height,
-                            f"{self.description} + {other.description}")
+                            f"{self.description} + {other.description}",
+                            level_start=self.level_start and other.level_start)
 
 
 def _check_samples(s: np.ndarray, z: np.ndarray, what: str) -> None:
@@ -406,8 +414,8 @@ def read_profile_csv(path: str | Path) -> TrackProfile:
     return TrackProfile(data[:, 0], data[:, 1], f"measured profile {path.name}")
 
 
-def cosine_dip(depth: float, length: float, position: float, profile_length: float,
-               spacing: float = 0.25) -> TrackProfile:
+def cosine_dip(depth: float, length: float, position: float,
+               distance) -> TrackProfile:
     """An isolated cosine dip, z = -depth/2 (1 - cos(2 pi (s - s0)/length)).
 
     Parameters
@@ -418,27 +426,27 @@ def cosine_dip(depth: float, length: float, position: float, profile_length: flo
         Length of the dip, > 0 [m].
     position : float
         Where the dip starts, s0 >= 0 [m].
-    profile_length : float
-        Length of the profile holding it [m].
-    spacing : float
-        Sample spacing, at most length / 8 [m].
+    distance : array_like
+        Uniform sample positions from 0 of the profile holding it, spacing at
+        most length / 8 [m].
     """
-    for name, value in (("depth", depth), ("length", length),
-                        ("profile_length", profile_length), ("spacing", spacing)):
+    s = np.asarray(distance, dtype=float)
+    for name, value in (("depth", depth), ("length", length)):
         if not (math.isfinite(value) and value > 0):
             raise ValueError(f"cosine dip {name}={value!r} m is invalid; allowed: > 0")
-    if not (0 <= position and position + length <= profile_length):
+    if s.size < 4:
+        raise ValueError("cosine dip: the distance grid needs at least 4 samples")
+    if not (0 <= position and position + length <= s[-1]):
         raise ValueError(
             f"cosine dip from {position:g} m to {position + length:g} m lies outside "
-            f"the profile (0 to {profile_length:g} m)"
+            f"the profile (0 to {s[-1]:g} m)"
         )
+    spacing = s[1] - s[0]
     if spacing > length / 8:
         raise ValueError(
-            f"spacing={spacing:g} m is too coarse for a {length:g} m dip; allowed: "
-            f"<= {length / 8:g} m"
+            f"profile spacing {spacing:g} m is too coarse for a {length:g} m dip; "
+            f"allowed: <= {length / 8:g} m"
         )
-    n = int(math.ceil(profile_length / spacing))
-    s = np.arange(n + 1) * spacing
     u = (s - position) / length
     z = np.where((u >= 0) & (u <= 1), -0.5 * depth * (1 - np.cos(2 * np.pi * u)), 0.0)
     return TrackProfile(s, z, f"cosine dip {depth * 1e3:g} mm over {length:g} m "
