@@ -408,7 +408,8 @@ def read_profile_csv(path: str | Path) -> TrackProfile:
                 values.append((float(row[columns["distance"]]),
                                float(row[columns["height"]])))
             except (ValueError, IndexError):
-                raise ValueError(f"{path}: line {line}: not two numbers: {row}") from None
+                raise ValueError(
+                    f"{path}: line {line}: not two numbers: {row}") from None
     data = np.array(values, dtype=float).reshape(-1, 2)
     _check_samples(data[:, 0], data[:, 1], str(path))
     return TrackProfile(data[:, 0], data[:, 1], f"measured profile {path.name}")
