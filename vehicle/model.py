@@ -325,10 +325,12 @@ def simulate(
     # known and measured (benchmarks/), not news for every run.
     previous = exu.config.suppressWarnings
     exu.config.suppressWarnings = True
+    exu.SetWriteToConsole(False)
     try:
         ok = mbs.SolveDynamic(_settings(model, spectral_radius, newton),
                               solverType=exu.DynamicSolverType.GeneralizedAlpha)
     finally:
+        exu.SetWriteToConsole(True)
         exu.config.suppressWarnings = previous
     if not ok:
         raise RuntimeError(

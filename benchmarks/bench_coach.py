@@ -1,0 +1,61 @@
+"""Coach benchmarks: one nonlinear run over 1 km at 160 km/h, and the
+frequency-domain path.
+
+Run: python benchmarks/bench_coach.py [--repeat N]
+Each row is the median of N repeats, built from scratch every time (model
+build, solve and read-out of the results included).
+"""
+
+import argparse
+import statistics
+import time
+
+from vehicle.frequency_domain import acceleration_spectrum
+from vehicle.model import simulate
+from vehicle.parameters import REFERENCE_COACH
+from vehicle.secondary import SecondarySuspension
+from vehicle.track import synthesise
+
+SPEED = 160 / 3.6
+DISTANCE = 1000.0
+
+
+def median_time(function, repeat):
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        function()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--repeat", type=int, default=5)
+    args = parser.parse_args()
+    profile = synthesise("ore-b176-low", 1100.0, seed=1).ramped(20.0)
+    duration = round(DISTANCE / SPEED / 4e-3) * 4e-3
+    rows = []
+    for variant, step in (("nonlinear", 4e-3), ("nonlinear", 2e-3),
+                          ("linear", 4e-3)):
+        secondary = SecondarySuspension(variant)
+        wall = median_time(lambda s=secondary, h=step: simulate(
+            REFERENCE_COACH, s, profile, SPEED, duration, time_step=h,
+            output_step=4e-3), args.repeat)
+        rows.append((f"{variant}, 1 km at 160 km/h ({duration:.1f} s), h = "
+                     f"{step * 1e3:g} ms",
+                     f"{wall:.3f} s wall, real-time factor {duration / wall:.0f}, "
+                     f"{wall / (duration / step) * 1e6:.1f} us/step"))
+    wall = median_time(lambda: acceleration_spectrum(
+        REFERENCE_COACH, SecondarySuspension("nonlinear"), "ore-b176-low", SPEED),
+        args.repeat)
+    rows.append(("frequency domain: PSD + rms, 3 points, one speed",
+                 f"{wall * 1e3:.2f} ms"))
+    width = max(len(r[0]) for r in rows)
+    print(f"{'benchmark':<{width}}  result (median of {args.repeat})")
+    for name, value in rows:
+        print(f"{name:<{width}}  {value}")
+
+
+if __name__ == "__main__":
+    main()
