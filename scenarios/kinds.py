@@ -12,4 +12,6 @@ __all__ = ["RUNNERS"]
 #: {kind: run(scenario, out_folder, progress) -> metrics dict}
 RUNNERS = {
     "element-study": element_study.run_element_study,
+    "ride": ride.run_ride,
+    "comparison": ride.run_comparison,
 }
