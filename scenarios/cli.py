@@ -167,11 +167,31 @@ def _resolve_file(name: str) -> Path:
     return path  # the loader reports it missing
 
 
+def _cmd_sweep(args, scenario=None) -> int:
+    from .sweep import run_sweep
+
+    scenario = scenario or load_scenario(_resolve_file(args.file))
+    if "run" not in scenario.values:
+        raise UsageError(f"{args.file}: a {scenario.kind!r} scenario has no grid to "
+                         "sweep; railride sweep needs a coach scenario")
+    summary = run_sweep(scenario, args.results, args.run,
+                        workers=getattr(args, "workers", None),
+                        scheduler=getattr(args, "scheduler", None),
+                        progress=not args.quiet,
+                        retry_failed=getattr(args, "retry_failed", False))
+    print(f"wrote {summary.folder}: {summary.computed} computed, {summary.skipped} "
+          f"already done, {summary.failed} failed of {summary.total}; "
+          f"{'PASS' if summary.passed else 'FAIL'} ({summary.wall_time:.1f} s)")
+    return 0
+
+
 def _cmd_run(args) -> int:
     from .kinds import RUNNERS
     from .runner import run_folder
 
     scenario = load_scenario(_resolve_file(args.file))
+    if scenario.kind == "sweep":
+        return _cmd_sweep(args, scenario)
     with run_folder(scenario, args.results, args.run) as out:
         RUNNERS[scenario.kind](scenario, out, progress=not args.quiet)
     return 0
@@ -208,6 +228,23 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--run", default=None, help="run name (default: UTC time)")
     run.add_argument("--quiet", action="store_true", help="no progress display")
     run.set_defaults(func=_cmd_run)
+
+    sweep = sub.add_parser(
+        "sweep", help="run a coach scenario's grid in parallel, resumable")
+    sweep.add_argument("file", help="coach scenario TOML file (or a shipped name)")
+    sweep.add_argument("--workers", type=int, default=None,
+                       help="local worker processes (default: the scenario's "
+                       "[sweep] workers, or 1)")
+    sweep.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                       help="Dask scheduler address, e.g. tcp://127.0.0.1:8786")
+    sweep.add_argument("--results", default="results", help="results root folder")
+    sweep.add_argument("--run", default=None,
+                       help="run folder name (default: a hash of the scenario, so "
+                       "the same command resumes)")
+    sweep.add_argument("--retry-failed", action="store_true",
+                       help="run again the points recorded as failed")
+    sweep.add_argument("--quiet", action="store_true", help="no progress display")
+    sweep.set_defaults(func=_cmd_sweep)
 
     validate = sub.add_parser("validate", help="check a scenario without running it")
     validate.add_argument("file")
@@ -262,6 +299,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("railride: interrupted", file=sys.stderr)
         return 130
+    except RuntimeError as error:  # solver failure, lost sweep worker
+        print(f"railride: {str(error).strip()}", file=sys.stderr)
+        return 130 if "interrupted" in str(error) else 1
 
 
 if __name__ == "__main__":

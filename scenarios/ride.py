@@ -80,6 +80,11 @@ class RunPoint:
         return (f"{self.spectrum}_seed{self.seed}_{self.speed * 3.6:.1f}kmh_"
                 f"{self.variant}")
 
+    def as_task(self) -> dict:
+        """The fields, for ``RunPoint(**fields)`` in another process."""
+        return {"spectrum": self.spectrum, "seed": self.seed, "speed": self.speed,
+                "variant": self.variant}
+
     def as_dict(self) -> dict:
         """Plain values, speed in m/s and km/h."""
         return {"spectrum": self.spectrum, "seed": self.seed, "speed": self.speed,

@@ -137,7 +137,7 @@ def run_folder(scenario: Scenario, results: str | Path, run: str | None = None):
 
 
 class Progress:
-    """A one-line progress display on stderr for long loops.
+    """Progress of a long loop on stderr: a bar on a terminal, lines in a log.
 
     Parameters
     ----------
@@ -154,11 +154,19 @@ class Progress:
         self.label = label
         self.done = 0
         self.enabled = enabled and sys.stderr is not None
+        self.terminal = self.enabled and sys.stderr.isatty()
+        self._last_tenth = -1
 
     def step(self, note: str = "") -> None:
         """Advance by one and redraw."""
         self.done += 1
         if not self.enabled:
+            return
+        if not self.terminal:  # a log: one line per tenth
+            tenth = 10 * self.done // self.total
+            if tenth != self._last_tenth:
+                self._last_tenth = tenth
+                sys.stderr.write(f"{self.label}: {self.done}/{self.total} {note}\n")
             return
         width = 24
         filled = int(width * self.done / self.total)
@@ -168,4 +176,3 @@ class Progress:
             f"\r{self.label} [{bar}] {self.done}/{self.total} {note[:40]:<40}{end}"
         )
         sys.stderr.flush()
-

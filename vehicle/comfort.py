@@ -126,7 +126,8 @@ def mean_comfort_vertical(acceleration, sample_rate: float,
     blocks = weighted[: (weighted.size // n) * n].reshape(-1, n)
     block_rms = np.sqrt(np.mean(blocks**2, axis=1))
     a95 = float(np.percentile(block_rms, 95))
-    return ComfortResult(6.0 * a95, a95, block_rms, float(np.sqrt(np.mean(weighted**2))))
+    weighted_rms = float(np.sqrt(np.mean(weighted**2)))
+    return ComfortResult(6.0 * a95, a95, block_rms, weighted_rms)
 
 
 def _samples(duration: float, sample_rate: float) -> int:

@@ -124,7 +124,8 @@ def build_coach(
     for name, value, unit in (("speed", speed, "m/s"), ("time_step", time_step, "s"),
                               ("duration", duration, "s")):
         if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
-            raise ValueError(f"{name}={value!r} {unit} is invalid; allowed: "
+            shown = f"{value:g}" if isinstance(value, int | float) else repr(value)
+            raise ValueError(f"{name}={shown} {unit} is invalid; allowed: "
                              f"{name} > 0 {unit}")
     output_step = time_step if output_step is None else output_step
     ratio = output_step / time_step

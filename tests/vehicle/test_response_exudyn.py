@@ -112,10 +112,10 @@ def test_response_to_pandas_and_plot(tmp_path):
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [
-        ({"speed": 0.0}, "speed=0.0 m/s is invalid; allowed: speed > 0 m/s"),
-        ({"speed": -10.0}, "speed=-10.0 m/s is invalid"),
+        ({"speed": 0.0}, "speed=0 m/s is invalid; allowed: speed > 0 m/s"),
+        ({"speed": -10.0}, "speed=-10 m/s is invalid"),
         ({"duration": 100.0}, "but the profile is"),
-        ({"time_step": 0.0}, "time_step=0.0 s is invalid"),
+        ({"time_step": 0.0}, "time_step=0 s is invalid"),
         ({"output_step": 3e-3}, "must be a whole multiple of time_step"),
     ],
 )

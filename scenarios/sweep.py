@@ -1,0 +1,366 @@
+"""Sweeps: the grid of a coach scenario, in parallel, resumable, one table.
+
+Each grid point's result is written atomically to its own file in
+``<run>/points/`` as soon as it is known; the table ``metrics.csv`` is
+rebuilt from those files (atomically) after every point. Run again, a sweep
+does only the points that have no file yet; a point that failed is recorded
+with its error and, unless asked, not retried. A run folder is named after a
+hash of the resolved scenario, so the same command resumes the same sweep.
+
+Points run in this process (one worker), on local worker processes
+(``workers > 1``), or on a Dask cluster (``scheduler`` address). Every worker
+builds its own Exudyn model: a built system cannot be sent between processes.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import multiprocessing
+import os
+import signal
+import sys
+import threading
+import time
+import traceback
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+
+from .loader import Scenario
+from .ride import RunPoint, grid, metrics_row, run_point, write_table
+from .runner import Progress, atomic_write_text, package_versions, write_json
+
+__all__ = ["SweepSummary", "SweepInterrupted", "run_sweep", "sweep_task",
+           "default_run_name"]
+
+
+class SweepInterrupted(RuntimeError):
+    """The sweep stopped early (Ctrl-C or a lost worker); what is done is kept."""
+
+
+@dataclass(frozen=True)
+class SweepSummary:
+    """What a sweep did.
+
+    Attributes
+    ----------
+    folder : pathlib.Path
+        Run folder.
+    total : int
+        Grid points [-].
+    computed : int
+        Points computed by this call [-].
+    skipped : int
+        Points already done before this call [-].
+    failed : int
+        Points recorded as failed, all calls [-].
+    passed : bool
+        Every point ran and is within the limits.
+    wall_time : float
+        Wall time of this call [s].
+    """
+
+    folder: Path
+    total: int
+    computed: int
+    skipped: int
+    failed: int
+    passed: bool
+    wall_time: float
+
+
+def default_run_name(scenario: Scenario) -> str:
+    """"sweep-" and 10 hex digits of the resolved scenario's hash."""
+    text = json.dumps(scenario.values, sort_keys=True, default=str)
+    return "sweep-" + hashlib.sha256(text.encode()).hexdigest()[:10]
+
+
+def sweep_task(values: dict, point: dict, base_dir: str | None) -> dict:
+    """Run one grid point; never raises: a failure becomes a record.
+
+    Parameters
+    ----------
+    values : dict
+        Resolved scenario values.
+    point : dict
+        :class:`RunPoint` fields.
+    base_dir : str or None
+        Folder of the scenario file.
+
+    Returns
+    -------
+    dict
+        A table row with "status" "ok" or "failed" and "error".
+    """
+    run = RunPoint(**point)
+    start = time.perf_counter()
+    try:
+        _, metrics, _, _ = run_point(values, run, base_dir)
+        return metrics_row(run, metrics, time.perf_counter() - start)
+    except Exception as error:  # recorded in the table, the others go on
+        last = traceback.extract_tb(error.__traceback__)[-1]
+        return {**run.as_dict(), "status": "failed",
+                "error": f"{type(error).__name__}: {error} "
+                         f"({Path(last.filename).name}:{last.lineno})",
+                "wall_time": time.perf_counter() - start}
+
+
+class _Stop:
+    requested = False
+
+
+@contextmanager
+def _graceful_interrupt():
+    """First Ctrl-C: finish the running point(s), then stop; second: at once.
+
+    A KeyboardInterrupt raised inside an Exudyn user function would surface
+    as a failed point; so the first Ctrl-C only sets a flag the sweep checks
+    between points.
+    """
+    stop = _Stop()
+    if threading.current_thread() is not threading.main_thread():
+        yield stop
+        return
+
+    def handler(signum, frame):
+        stop.requested = True
+        sys.stderr.write("railride: stopping after the running point(s); "
+                         "Ctrl-C again to stop at once\n")
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+
+    previous = signal.signal(signal.SIGINT, handler)
+    try:
+        yield stop
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def _ignore_interrupts():  # worker initializer: Ctrl-C is the parent's job
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _prepare(scenario: Scenario, folder: Path) -> None:
+    resolved = {"name": scenario.name, "kind": scenario.kind,
+                "values": scenario.values}
+    path = folder / "resolved.json"
+    if path.exists():
+        old = json.loads(path.read_text(encoding="utf-8"))
+        if json.loads(json.dumps(resolved, default=str)) != old:
+            raise ValueError(
+                f"{folder} holds a sweep of a different scenario; choose another "
+                "--run name"
+            )
+        return
+    folder.mkdir(parents=True, exist_ok=True)
+    if scenario.source:
+        atomic_write_text(folder / "scenario.toml", scenario.source)
+    write_json(folder / "versions.json", package_versions())
+    write_json(path, resolved)
+
+
+def _load_points(folder: Path) -> dict[str, dict]:
+    done = {}
+    for path in sorted((folder / "points").glob("*.json")):
+        try:
+            done[path.stem] = json.loads(path.read_text(encoding="utf-8"))
+        except (OSError, json.JSONDecodeError):  # pragma: no cover - atomic writes
+            continue
+    return done
+
+
+def run_sweep(
+    scenario: Scenario,
+    results: str | Path = "results",
+    run: str | None = None,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    progress: bool = True,
+    retry_failed: bool = False,
+) -> SweepSummary:
+    """Run (or resume) the grid of a coach scenario.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        A coach scenario (kind ride, comparison or sweep).
+    results : str or pathlib.Path
+        Results root.
+    run : str, optional
+        Run folder name; default :func:`default_run_name` (resumable).
+    workers : int, optional
+        Local worker processes; default the scenario's [sweep] workers or 1.
+    scheduler : str, optional
+        Dask scheduler address (e.g. "tcp://127.0.0.1:8786"); overrides
+        ``workers``.
+    progress : bool
+        Show a progress bar on stderr.
+    retry_failed : bool
+        Run again the points recorded as failed.
+
+    Raises
+    ------
+    SweepInterrupted
+        On Ctrl-C or a lost worker process; finished points are kept.
+    ValueError
+        For a bad worker count or a run folder of another scenario.
+    """
+    if workers is None:
+        workers = scenario.values.get("sweep", {}).get("workers", 1)
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ValueError(f"workers={workers!r} is invalid; allowed: an integer >= 1")
+    folder = Path(results) / scenario.name / (run or default_run_name(scenario))
+    _prepare(scenario, folder)
+    points = grid(scenario)
+    done = _load_points(folder)
+    todo = [p for p in points if p.key not in done or (
+        retry_failed and done[p.key].get("status") != "ok")]
+    skipped = len(points) - len(todo)
+    base_dir = str(scenario.path.parent) if scenario.path else None
+    if progress:
+        where = (f"Dask scheduler {scheduler}" if scheduler
+                 else f"{workers} local worker(s)")
+        print(f"sweep {folder}: {len(points)} points, {skipped} already done, "
+              f"{len(todo)} to run on {where}", flush=True)
+    bar = Progress(len(todo), "sweep", progress)
+    start = time.perf_counter()
+    computed = 0
+
+    def record(row: dict) -> None:
+        nonlocal computed
+        key = RunPoint(row["spectrum"], row["seed"], row["speed"], row["variant"]).key
+        write_json(folder / "points" / f"{key}.json", row)
+        done[key] = row
+        computed += 1
+        _write_outputs(folder, scenario, points, done, final=False)
+        bar.step(f"{key} {row['status']}")
+
+    try:
+        with _graceful_interrupt() as stop:
+            if scheduler:
+                _run_dask(scheduler, scenario.values, todo, base_dir, record, stop)
+            elif workers == 1:
+                for point in todo:
+                    if stop.requested:
+                        break
+                    record(sweep_task(scenario.values, point.as_task(), base_dir))
+            else:
+                _run_local(workers, scenario.values, todo, base_dir, record, stop)
+            if stop.requested:
+                raise KeyboardInterrupt
+    except KeyboardInterrupt:
+        _write_outputs(folder, scenario, points, done, final=False)
+        raise SweepInterrupted(
+            f"interrupted: {len([p for p in points if p.key in done])} of "
+            f"{len(points)} points are done in {folder}; run again to resume"
+        ) from None
+    except BrokenProcessPool:
+        _write_outputs(folder, scenario, points, done, final=False)
+        raise SweepInterrupted(
+            f"a worker process died: {len([p for p in points if p.key in done])} "
+            f"of {len(points)} points are done in {folder}; run again to resume"
+        ) from None
+    passed = _write_outputs(folder, scenario, points, done, final=True)
+    failed = sum(1 for p in points if done.get(p.key, {}).get("status") == "failed")
+    return SweepSummary(folder, len(points), computed, skipped, failed, passed,
+                        time.perf_counter() - start)
+
+
+def _run_local(workers, values, todo, base_dir, record, stop):
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=workers, mp_context=context,
+                             initializer=_ignore_interrupts) as pool:
+        pending = {pool.submit(sweep_task, values, p.as_task(), base_dir)
+                   for p in todo}
+        cancelled = False
+        try:
+            while pending:
+                if stop.requested and not cancelled:
+                    # the running points finish and are recorded
+                    cancelled = True
+                    for future in pending:
+                        future.cancel()
+                finished, pending = wait(pending, timeout=0.2,
+                                         return_when=FIRST_COMPLETED)
+                for future in finished:
+                    if not future.cancelled():
+                        record(future.result())
+        except BaseException:
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
+
+
+def _run_dask(address, values, todo, base_dir, record, stop):
+    try:
+        from dask.distributed import Client, as_completed
+    except ImportError:  # pragma: no cover - depends on the environment
+        raise ValueError(
+            "--scheduler needs dask.distributed: pip install 'railride[dask]'"
+        ) from None
+    with Client(address, timeout="20s") as client:
+        futures = [client.submit(sweep_task, values, p.as_task(), base_dir,
+                                 pure=False, key=f"railride-{p.key}-{os.getpid()}")
+                   for p in todo]
+        try:
+            for future in as_completed(futures):
+                record(future.result())
+                if stop.requested:
+                    client.cancel(futures)
+                    break
+        except BaseException:
+            client.cancel(futures)
+            raise
+
+
+def _write_outputs(folder, scenario, points, done, final: bool) -> bool:
+    """Table always; figures and summary at the end. Returns the verdict."""
+    rows = [done[p.key] for p in points if p.key in done]
+    if rows:
+        write_table(folder / "metrics.csv", rows)
+    if not final:
+        return False
+    from .ride_figures import sweep_figures
+
+    limits = scenario.section("limits")
+    figures = sweep_figures(folder, rows, limits)
+    return _summary(folder, scenario, points, rows, limits, figures)
+
+
+def _summary(folder, scenario, points, rows, limits, figures) -> bool:
+    ok = [r for r in rows if r["status"] == "ok"]
+    failed = [r for r in rows if r["status"] != "ok"]
+    lines = [f"# {scenario.name}: sweep summary", "",
+             scenario.section("scenario")["description"].strip(), "",
+             f"{len(points)} points ({len(ok)} ran, {len(failed)} failed, "
+             f"{len(points) - len(rows)} missing). Limits on the 0.4-10 Hz carbody "
+             f"acceleration: rms {limits['rms']:g} m/s^2, max {limits['max']:g} "
+             "m/s^2, at the centre and above both pivots.", "",
+             "| spectrum | variant | speed [km/h] | seeds | max rms [m/s^2] | "
+             "max maximum [m/s^2] | max N_MVZ [-] | verdict |",
+             "|---|---|---|---|---|---|---|---|"]
+    groups = sorted({(r["spectrum"], r["variant"], r["speed_kmh"]) for r in ok})
+    verdict_all = not failed and len(rows) == len(points)
+    for spectrum, variant, speed in groups:
+        sel = [r for r in ok if (r["spectrum"], r["variant"], r["speed_kmh"])
+               == (spectrum, variant, speed)]
+        worst_rms = max(max(r[f"rms_filtered_{p}"] for p in ("centre", "front",
+                                                              "rear")) for r in sel)
+        worst_max = max(max(r[f"max_filtered_{p}"] for p in ("centre", "front",
+                                                              "rear")) for r in sel)
+        worst_n = max(max(r[f"n_mvz_{p}"] for p in ("centre", "front", "rear"))
+                      for r in sel)
+        passes = all(r["all_pass"] in (True, "True") for r in sel)
+        verdict_all &= passes
+        lines.append(f"| {spectrum} | {variant} | {speed:.0f} | {len(sel)} | "
+                     f"{worst_rms:.3f} | {worst_max:.3f} | {worst_n:.2f} | "
+                     f"{'pass' if passes else 'FAIL'} |")
+    if failed:
+        lines += ["", "## Failed points", ""]
+        lines += [f"- {r['spectrum']}, seed {r['seed']}, {r['speed_kmh']:.0f} km/h, "
+                  f"{r['variant']}: {r['error']}" for r in failed]
+    lines += ["", f"Overall: {'PASS' if verdict_all else 'FAIL'}", "",
+              "Figures: " + ", ".join(f"`{f}`" for f in figures)]
+    atomic_write_text(folder / "summary.md", "\n".join(lines) + "\n")
+    return verdict_all
