@@ -63,8 +63,13 @@ class _FloatMath:
 
     @staticmethod
     def one_minus_exp(x):
-        """1 - exp(-x), accurate for small x."""
-        return -math.expm1(-x)
+        """1 - exp(-x), evaluated as written.
+
+        Not ``-expm1(-x)``: the symbolic backend evaluates 1 - exp(-x), and the
+        two paths are to give identical forces. For the smallest steps Exudyn
+        takes (1e-8 s against tau = 16 ms) the relative error is 1e-10.
+        """
+        return 1.0 - math.exp(-x)
 
 
 #: Float backend for :func:`mix_element_kernel`.

@@ -78,6 +78,7 @@ def run_exudyn_rig(
     spectral_radius: float = 0.9,
     post_newton=None,
     keep: dict | None = None,
+    symbolic: bool = False,
 ) -> RigResult:
     """Drive the element in Exudyn (generalized-alpha) until stabilised.
 
@@ -108,6 +109,8 @@ def run_exudyn_rig(
     keep : dict, optional
         If given, receives the run's ``CommittedConnectors`` under
         "connectors" (the committed history of the element).
+    symbolic : bool
+        Evaluate the law as an Exudyn symbolic user function.
 
     Returns
     -------
@@ -160,7 +163,8 @@ def run_exudyn_rig(
         )
     )
     connectors = CommittedConnectors(mbs)
-    connectors.add(MixElementLaw(parameters), [m_ground, m_driven], "element")
+    connectors.add(MixElementLaw(parameters), [m_ground, m_driven], "element",
+                   symbolic=symbolic)
     if keep is not None:
         keep["connectors"] = connectors
 

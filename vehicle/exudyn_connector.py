@@ -19,6 +19,12 @@ record the committed compressions and forces: the in-vehicle hysteresis loops.
 The connector's displacement is ``q_m1 - q_m0`` of its two coordinate
 markers; it is the element's compression z, and the connector force acts
 against it, as a compressed spring pushes its ends apart.
+
+With ``symbolic=True`` the same kernel is recorded once as an Exudyn symbolic
+expression (:data:`SYMBOLIC_MATH` backend) and evaluated in C++ for every
+trial; the committed state lives in a named symbolic vector that the
+post-step hook refreshes. The float kernel still commits the state, so both
+paths run one piece of code; a test holds them to identical forces.
 """
 
 from __future__ import annotations
@@ -27,9 +33,39 @@ from dataclasses import dataclass
 
 import exudyn as exu
 import numpy as np
+from exudyn.advancedUtilities import CreateSymbolicUserFunction
 from exudyn.itemInterface import CoordinateSpringDamper
 
-__all__ = ["CommittedConnectors", "ConnectorRecord"]
+__all__ = ["CommittedConnectors", "ConnectorRecord", "SYMBOLIC_MATH"]
+
+_esym = exu.symbolic
+
+
+def _real(x):
+    return x if isinstance(x, _esym.Real) else _esym.Real(float(x))
+
+
+class _SymbolicMath:
+    """Exudyn symbolic backend of a kernel (see :data:`suspension.FLOAT_MATH`).
+
+    A plain Python ``if`` would be evaluated once while recording and fix one
+    branch for ever; ``where`` records the branch as ``IfThenElse``.
+    """
+
+    @staticmethod
+    def where(condition, if_true, if_false):
+        return _esym.IfThenElse(condition, _real(if_true), _real(if_false))
+
+    sign = staticmethod(_esym.sign)
+    abs = staticmethod(_esym.abs)
+
+    @staticmethod
+    def one_minus_exp(x):
+        return 1.0 - _esym.exp(-x)
+
+
+#: Exudyn symbolic backend for kernels written against the float backend.
+SYMBOLIC_MATH = _SymbolicMath()
 
 
 @dataclass(frozen=True)
@@ -58,18 +94,35 @@ class ConnectorRecord:
     components: dict[str, np.ndarray]
 
 
-class _Element:
-    __slots__ = ("name", "law", "kernel", "constants", "state", "object_number",
-                 "rows")
+class _Branch:
+    """Committed state shared by identical elements between the same markers.
 
-    def __init__(self, name, law, start_time):
-        self.name = name
+    Two elements with the same law constants between the same two markers
+    always see the same compression, so they always hold the same state;
+    the state is committed once for all of them.
+    """
+
+    __slots__ = ("law", "kernel", "constants", "state", "rows", "reader",
+                 "symbolic_state")
+
+    def __init__(self, law, start_time):
         self.law = law
         self.kernel = law.kernel
         self.constants = law.constants
         self.state = law.initial_state(start_time).as_tuple()
-        self.object_number = None
         self.rows: list[tuple[float, ...]] = []
+        self.reader = None  # object number the compression is read from
+        self.symbolic_state = None  # named symbolic vector (symbolic path)
+
+
+class _Element:
+    __slots__ = ("name", "branch", "object_number", "symbolic_function")
+
+    def __init__(self, name, branch):
+        self.name = name
+        self.branch = branch
+        self.object_number = None
+        self.symbolic_function = None  # kept alive: it owns the expression
 
 
 class CommittedConnectors:
@@ -101,9 +154,11 @@ class CommittedConnectors:
         self.start_time = float(start_time)
         self.record_every = int(record_every)
         self._elements: list[_Element] = []
+        self._branches: dict[tuple, _Branch] = {}
         self._accepted = 0
 
-    def add(self, law, marker_numbers, name: str | None = None) -> int:
+    def add(self, law, marker_numbers, name: str | None = None,
+            symbolic: bool = False) -> int:
         """Add a connector driven by ``law`` between two coordinate markers.
 
         Parameters
@@ -114,6 +169,9 @@ class CommittedConnectors:
             Coordinate markers; the compression is q(marker 1) - q(marker 0).
         name : str, optional
             Name of the connector and of its record.
+        symbolic : bool
+            Evaluate the law as an Exudyn symbolic user function (C++) instead
+            of calling Python for every trial.
 
         Returns
         -------
@@ -123,21 +181,52 @@ class CommittedConnectors:
         name = name or f"element{len(self._elements)}"
         if name in self.names:
             raise ValueError(f"a hysteretic connector named {name!r} exists already")
-        element = _Element(name, law, self.start_time)
-        kernel, constants = element.kernel, element.constants
+        key = (law.kernel, tuple(law.constants), tuple(marker_numbers), symbolic)
+        branch = self._branches.get(key)
+        if branch is None:
+            branch = self._branches[key] = _Branch(law, self.start_time)
+        element = _Element(name, branch)
+        kernel, constants = branch.kernel, branch.constants
 
         def spring_force(mbs, t, item_number, displacement, velocity, *unused):
-            return kernel(constants, element.state, displacement, t)[0]
+            return kernel(constants, branch.state, displacement, t)[0]
 
         element.object_number = self.mbs.AddObject(
             CoordinateSpringDamper(
                 name=element.name,
                 markerNumbers=list(marker_numbers),
-                springForceUserFunction=spring_force,
+                springForceUserFunction=0 if symbolic else spring_force,
             )
         )
+        if branch.reader is None:
+            branch.reader = element.object_number
+        if symbolic:
+            self._make_symbolic(element)
         self._elements.append(element)
         return element.object_number
+
+    def _make_symbolic(self, element: _Element) -> None:
+        branch = element.branch
+        if branch.symbolic_state is None:
+            # Exudyn's named symbolic vectors crash beyond 7 entries; a mix
+            # element's state has exactly 7.
+            branch.symbolic_state = _esym.Vector(
+                f"state_{element.name}_{id(self)}", list(branch.state))
+        state, kernel, constants = (branch.symbolic_state, branch.kernel,
+                                    branch.constants)
+        size = len(branch.state)
+
+        def spring_force(mbs, t, itemNumber, displacement, velocity, stiffness,
+                         damping, offset):
+            components = [state[i] for i in range(size)]
+            return kernel(constants, components, displacement, t, SYMBOLIC_MATH)[0]
+
+        function = CreateSymbolicUserFunction(self.mbs, spring_force,
+                                              "springForceUserFunction",
+                                              element.object_number)
+        self.mbs.SetObjectParameter(element.object_number, "springForceUserFunction",
+                                    function)
+        element.symbolic_function = function
 
     def install(self, chain=None) -> None:
         """Set the system's post-step function that commits every element.
@@ -149,18 +238,20 @@ class CommittedConnectors:
             is returned to Exudyn (False stops the simulation).
         """
         displacement = exu.OutputVariableType.Displacement
-        elements = self._elements
+        branches = list(self._branches.values())
         get_output = self.mbs.GetObjectOutput
 
         def post_step(mbs, t):
             self._accepted += 1
             record = self.record_every and self._accepted % self.record_every == 0
-            for element in elements:
-                z = get_output(element.object_number, displacement)
-                out = element.kernel(element.constants, element.state, z, t)
-                element.state = out[-1]
+            for branch in branches:
+                z = get_output(branch.reader, displacement)
+                out = branch.kernel(branch.constants, branch.state, z, t)
+                branch.state = out[-1]
+                if branch.symbolic_state is not None:
+                    branch.symbolic_state.SetVector(branch.state)
                 if record:
-                    element.rows.append((t, z, *out[:-1]))
+                    branch.rows.append((t, z, *out[:-1]))
             return True if chain is None else chain(mbs, t)
 
         self.mbs.SetPostStepUserFunction(post_step)
@@ -172,13 +263,14 @@ class CommittedConnectors:
 
     def state(self, name: str):
         """Committed state tuple of the named element (see the law's state)."""
-        return self._element(name).state
+        return self._element(name).branch.state
 
     def record(self, name: str) -> ConnectorRecord:
         """Committed history of the named element."""
         element = self._element(name)
-        component_names = getattr(element.law, "component_names", ())
-        rows = np.array(element.rows, dtype=float).reshape(-1, 3 + len(component_names))
+        branch = element.branch
+        component_names = getattr(branch.law, "component_names", ())
+        rows = np.array(branch.rows, dtype=float).reshape(-1, 3 + len(component_names))
         return ConnectorRecord(
             element.name,
             rows[:, 0].copy(),

@@ -27,6 +27,7 @@ from collections.abc import Callable
 
 import exudyn as exu
 import numpy as np
+from exudyn.advancedUtilities import CreateSymbolicUserFunction
 from exudyn.itemInterface import (
     CoordinateSpringDamper,
     MarkerNodeCoordinate,
@@ -74,6 +75,8 @@ class CoachModel:
         )
         self.element_objects: list[tuple[str, int]] = []
         self.sensors: dict[str, int] = {}
+        self.rail_inputs: list = []  # _SymbolicRail per bogie (symbolic path)
+        self.symbolic = False
 
 
 def _rail_inputs(params, profile, speed, time_step, steps):
@@ -94,6 +97,7 @@ def build_coach(
     time_step: float,
     duration: float,
     output_step: float | None = None,
+    user_functions: str = "symbolic",
 ) -> CoachModel:
     """Build the coach as an Exudyn system (not yet solved).
 
@@ -114,6 +118,10 @@ def build_coach(
     output_step : float, optional
         Interval of the recorded outputs, a multiple of ``time_step`` [s];
         default ``time_step``.
+    user_functions : str
+        "symbolic" (default): the mix elements and the rail input are Exudyn
+        symbolic user functions, evaluated in C++ from the same kernel code;
+        "python": plain Python user functions (the reference path).
 
     Raises
     ------
@@ -121,6 +129,9 @@ def build_coach(
         For a non-positive speed, step or duration, an output step that is
         not a multiple of the step, or a profile shorter than the run.
     """
+    if user_functions not in ("symbolic", "python"):
+        raise ValueError(f"user_functions={user_functions!r} is invalid; allowed: "
+                         "symbolic, python")
     for name, value, unit in (("speed", speed, "m/s"), ("time_step", time_step, "s"),
                               ("duration", duration, "s")):
         if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
@@ -142,6 +153,8 @@ def build_coach(
         )
     model = CoachModel(params, secondary, profile, speed, time_step,
                        steps * time_step, output_step)
+    symbolic = user_functions == "symbolic"
+    model.symbolic = symbolic
     mbs = model.mbs
     # Each part's own matrices; Exudyn assembles them with the connectors.
     carbody = carbody_matrices(params)
@@ -163,14 +176,20 @@ def build_coach(
             initialCoordinates_t=[0.0] * 2, numberOfODE2Coordinates=2))
         bogie_nodes.append(node_b)
         kwargs = {}
+        table = None
         if profile is not None:
-            kwargs = _rail_force_functions(
-                bk_b, bc_b, rail[:, axles], rail_rate[:, axles], time_step,
-                lambda t, cols=axles: _rail_at(params, profile, speed, t, cols),
-            )
-        mbs.AddObject(ObjectGenericODE2(nodeNumbers=[node_b], massMatrix=m_b,
-                                        stiffnessMatrix=k_b, dampingMatrix=c_b,
-                                        **kwargs))
+            table = rail[:, axles] @ bk_b.T + rail_rate[:, axles] @ bc_b.T
+            if not symbolic:
+                kwargs = _rail_force_functions(
+                    bk_b, bc_b, table, time_step,
+                    lambda t, cols=axles: _rail_at(params, profile, speed, t, cols),
+                )
+        obj_b = mbs.AddObject(ObjectGenericODE2(
+            nodeNumbers=[node_b], massMatrix=m_b, stiffnessMatrix=k_b,
+            dampingMatrix=c_b, **kwargs))
+        if table is not None and symbolic:
+            model.rail_inputs.append(_SymbolicRail(mbs, obj_b, table, time_step,
+                                                   f"{bogie}_{id(model)}"))
         m_carbody = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=node_c,
                                                        coordinate=pivot))
         m_bogie = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=node_b, coordinate=0))
@@ -187,7 +206,7 @@ def build_coach(
                     markerNumbers=pair, stiffness=k_el, damping=c_el))
             else:
                 obj = model.connectors.add(MixElementLaw(params.mix_element), pair,
-                                           name)
+                                           name, symbolic=symbolic)
             model.element_objects.append((name, obj))
     model.carbody_node = node_c
     model.bogie_nodes = bogie_nodes
@@ -201,15 +220,14 @@ def _rail_at(params, profile, speed, t, cols):
     return profile.at(s), speed * profile.slope(s)
 
 
-def _rail_force_functions(b_k, b_c, rail, rail_rate, time_step, fallback):
-    """Force and (zero) Jacobian user functions of a bogie's rail input.
+def _rail_force_functions(b_k, b_c, table, time_step, fallback):
+    """Force and (zero) Jacobian Python user functions of a bogie's rail input.
 
-    The force depends on time only; it reads the precomputed inputs at the
-    step times and evaluates the profile elsewhere. The zero Jacobian spares
-    Exudyn a numerical differentiation of a function that does not depend on
-    the coordinates.
+    The force depends on time only; it reads the precomputed generalised
+    forces ``table`` (one row per step) at the step times and evaluates the
+    profile elsewhere. The zero Jacobian spares Exudyn a numerical
+    differentiation of a function that does not depend on the coordinates.
     """
-    table = rail @ b_k.T + rail_rate @ b_c.T  # (n+1, 2) generalised forces
     last = table.shape[0] - 1
     zero_jacobian = np.zeros((2, 2))
 
@@ -226,6 +244,41 @@ def _rail_force_functions(b_k, b_c, rail, rail_rate, time_step, fallback):
     return {"forceUserFunction": force, "jacobianUserFunction": jacobian}
 
 
+class _SymbolicRail:
+    """A bogie's rail input as a symbolic user function reading a named vector.
+
+    The post-step hook after step n sets the vector to the generalised force
+    of step n + 1 (and Exudyn calls it once before the first step), so no
+    Python runs inside the Newton iterations. This needs fixed steps: the
+    solver's adaptive step reduction is switched off, and a failing step
+    stops the run with an error instead of silently using the wrong input.
+    """
+
+    def __init__(self, mbs, object_number, table, time_step, tag):
+        self.table = table
+        self.time_step = time_step
+        self.vector = exu.symbolic.Vector(f"rail_{tag}", list(table[0]))
+        vector = self.vector
+
+        def force(mbs, t, itemNumber, q, q_t):
+            return vector
+
+        self.function = CreateSymbolicUserFunction(mbs, force, "forceUserFunction",
+                                                   object_number)
+        mbs.SetObjectParameter(object_number, "forceUserFunction", self.function)
+        zero = np.zeros((table.shape[1], table.shape[1]))
+
+        def jacobian(mbs, t, item_number, q, q_t, f_ode2, f_ode2_t):
+            return zero
+
+        mbs.SetObjectParameter(object_number, "jacobianUserFunction", jacobian)
+
+    def advance(self, t: float) -> None:
+        """Load the input of the step after the one ending at ``t`` [s]."""
+        n = min(int(round(t / self.time_step)) + 1, self.table.shape[0] - 1)
+        self.vector.SetVector(self.table[n])
+
+
 def _settings(model: CoachModel, spectral_radius: float, newton: str):
     settings = exu.SimulationSettings()
     ti = settings.timeIntegration
@@ -237,6 +290,8 @@ def _settings(model: CoachModel, spectral_radius: float, newton: str):
     settings.solution.file.write = False
     settings.solution.sensors.writePeriod = model.output_step
     settings.linearSolver.solverType = exu.LinearSolverType.EXUdense
+    if model.rail_inputs:
+        ti.adaptiveStep = False  # the symbolic rail input assumes fixed steps
     return settings
 
 
@@ -251,6 +306,7 @@ def simulate(
     spectral_radius: float = 0.9,
     newton: str = "modified",
     progress: Callable[[float], None] | None = None,
+    user_functions: str = "symbolic",
 ) -> VehicleResponse:
     """Run the coach over a profile in Exudyn and return its response.
 
@@ -277,6 +333,9 @@ def simulate(
         "modified" (Jacobian reused, Exudyn's default) or "full".
     progress : callable, optional
         Called with the fraction done (0-1) about a hundred times.
+    user_functions : str
+        "symbolic" (default, C++ evaluation of the same kernels) or
+        "python"; both give the same response (tested).
 
     Returns
     -------
@@ -288,7 +347,7 @@ def simulate(
     if not 0 <= spectral_radius <= 1:
         raise ValueError(f"spectral_radius={spectral_radius!r}; allowed: 0 to 1")
     model = build_coach(params, secondary, profile, speed, time_step, duration,
-                        output_step)
+                        output_step, user_functions)
     mbs = model.mbs
     sensors = {
         "carbody": mbs.AddSensor(SensorNode(nodeNumber=model.carbody_node,
@@ -308,19 +367,25 @@ def simulate(
                 sensors[f"{name}:{kind}"] = mbs.AddSensor(SensorObject(
                     objectNumber=obj, outputVariableType=var, storeInternal=True,
                     writeToFile=False))
-    chain = None
+    hooks = [rail.advance for rail in model.rail_inputs]
     if progress is not None:
         every = max(model.steps // 100, 1)
         counter = [0]
 
-        def chain(mbs, t):
+        def report(t):
             counter[0] += 1
             if counter[0] % every == 0:
                 progress(min(t / model.duration, 1.0))
-            return True
 
-    if not secondary.is_linear or chain is not None:
-        model.connectors.install(chain=chain)
+        hooks.append(report)
+
+    def chain(mbs, t):
+        for hook in hooks:
+            hook(t)
+        return True
+
+    if not secondary.is_linear or hooks:
+        model.connectors.install(chain=chain if hooks else None)
     mbs.Assemble()
     # Exudyn warns that user functions allocate memory every step; that is
     # known and measured (benchmarks/), not news for every run.
