@@ -120,33 +120,34 @@ def mix_element_kernel(constants, state, z, t, m=FLOAT_MATH):
     """
     k_e1, k_e2, z_2, f_f_max, k_v, tau = constants
     t_last, z_last, z_v_last, z_ref, f_ref, f_last, direction = state
+    where, sign = m.where, m.sign
 
     # eqs. (2)-(3): bilinear elastic force.
-    elastic = m.where(z > 0, k_e1, k_e2) * z
+    elastic = where(z > 0, k_e1, k_e2) * z
 
     # eq. (4): Maxwell branch, exact update for z linear over the step.
     h = t - t_last
     dz = z - z_last
     has_step = h > 0
-    h_safe = m.where(has_step, h, 1.0)
+    h_safe = where(has_step, h, 1.0)
     lost = m.one_minus_exp(h_safe / tau)
-    gain = m.where(has_step, tau * lost / h_safe, 1.0)
-    z_v = m.where(has_step, z_v_last * (1.0 - lost), z_v_last) + dz * gain
+    gain = where(has_step, tau * lost / h_safe, 1.0)
+    z_v = where(has_step, z_v_last * (1.0 - lost), z_v_last) + dz * gain
     viscous = k_v * z_v
 
     # eqs. (5)-(8): smooth friction about the last turning point.
-    step_direction = m.sign(dz)
+    step_direction = sign(dz)
     reversal = step_direction * direction < 0
-    z_r = m.where(reversal, z_last, z_ref)
-    f_r = m.where(reversal, f_last, f_ref)
+    z_r = where(reversal, z_last, z_ref)
+    f_r = where(reversal, f_last, f_ref)
     d = z - z_r
-    s = m.sign(d)
+    s = sign(d)
     alpha = f_r / f_f_max if f_f_max > 0 else 0.0 * f_r
     denominator = z_2 * (1.0 - s * alpha) + m.abs(d)
-    friction = f_r + d / m.where(denominator > 0, denominator, 1.0) * (
+    friction = f_r + d / where(denominator > 0, denominator, 1.0) * (
         f_f_max - s * f_r
     )
-    new_direction = m.where(step_direction != 0, step_direction, direction)
+    new_direction = where(step_direction != 0, step_direction, direction)
 
     force = elastic + viscous + friction
     return force, elastic, viscous, friction, (

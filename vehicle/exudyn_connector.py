@@ -157,7 +157,7 @@ class CommittedConnectors:
         self._branches: dict[tuple, _Branch] = {}
         self._accepted = 0
 
-    def add(self, law, marker_numbers, name: str | None = None,
+    def add(self, law, marker_numbers, name: str | list[str] | None = None,
             symbolic: bool = False) -> int:
         """Add a connector driven by ``law`` between two coordinate markers.
 
@@ -167,8 +167,10 @@ class CommittedConnectors:
             Return-mapping law (see module docstring).
         marker_numbers : sequence of 2 marker indices
             Coordinate markers; the compression is q(marker 1) - q(marker 0).
-        name : str, optional
-            Name of the connector and of its record.
+        name : str or list of str, optional
+            Name of the element and of its record; a list of n names makes one
+            connector stand for n identical elements in parallel (n times the
+            force, one evaluation), each name with the element's own record.
         symbolic : bool
             Evaluate the law as an Exudyn symbolic user function (C++) instead
             of calling Python for every trial.
@@ -178,34 +180,38 @@ class CommittedConnectors:
         int
             Exudyn object number of the connector.
         """
-        name = name or f"element{len(self._elements)}"
-        if name in self.names:
-            raise ValueError(f"a hysteretic connector named {name!r} exists already")
+        names = [name] if isinstance(name, str) else list(
+            name or [f"element{len(self._elements)}"])
+        for n in names:
+            if n in self.names or names.count(n) > 1:
+                raise ValueError(f"a hysteretic connector named {n!r} exists already")
         key = (law.kernel, tuple(law.constants), tuple(marker_numbers), symbolic)
         branch = self._branches.get(key)
         if branch is None:
             branch = self._branches[key] = _Branch(law, self.start_time)
-        element = _Element(name, branch)
-        kernel, constants = branch.kernel, branch.constants
+        elements = [_Element(n, branch) for n in names]
+        kernel, constants, copies = branch.kernel, branch.constants, float(len(names))
 
         def spring_force(mbs, t, item_number, displacement, velocity, *unused):
-            return kernel(constants, branch.state, displacement, t)[0]
+            return copies * kernel(constants, branch.state, displacement, t)[0]
 
-        element.object_number = self.mbs.AddObject(
+        number = self.mbs.AddObject(
             CoordinateSpringDamper(
-                name=element.name,
+                name="+".join(names),
                 markerNumbers=list(marker_numbers),
                 springForceUserFunction=0 if symbolic else spring_force,
             )
         )
+        for element in elements:
+            element.object_number = number
         if branch.reader is None:
-            branch.reader = element.object_number
+            branch.reader = number
         if symbolic:
-            self._make_symbolic(element)
-        self._elements.append(element)
-        return element.object_number
+            self._make_symbolic(elements[0], copies)
+        self._elements += elements
+        return number
 
-    def _make_symbolic(self, element: _Element) -> None:
+    def _make_symbolic(self, element: _Element, copies: float) -> None:
         branch = element.branch
         if branch.symbolic_state is None:
             # Exudyn's named symbolic vectors crash beyond 7 entries; a mix
@@ -219,7 +225,8 @@ class CommittedConnectors:
         def spring_force(mbs, t, itemNumber, displacement, velocity, stiffness,
                          damping, offset):
             components = [state[i] for i in range(size)]
-            return kernel(constants, components, displacement, t, SYMBOLIC_MATH)[0]
+            force = kernel(constants, components, displacement, t, SYMBOLIC_MATH)[0]
+            return force if copies == 1 else copies * force
 
         function = CreateSymbolicUserFunction(self.mbs, spring_force,
                                               "springForceUserFunction",
@@ -237,15 +244,24 @@ class CommittedConnectors:
             ``chain(mbs, t) -> bool`` run after the commit; its return value
             is returned to Exudyn (False stops the simulation).
         """
-        displacement = exu.OutputVariableType.Displacement
         branches = list(self._branches.values())
-        get_output = self.mbs.GetObjectOutput
+        # The compression from the system coordinates in one call (cheaper than
+        # one GetObjectOutput per connector): z = q[i1] - q[i0].
+        coordinates = self.mbs.systemData.GetODE2Coordinates
+        indices = []  # filled at the first call, once the system is assembled
 
         def post_step(mbs, t):
             self._accepted += 1
             record = self.record_every and self._accepted % self.record_every == 0
-            for branch in branches:
-                z = get_output(branch.reader, displacement)
+            q = coordinates().tolist()
+            if not indices:
+                ground = len(q)  # index of the appended zero
+                indices.extend(
+                    tuple(ground if i is None else i for i in
+                          self._coordinate_indices(b.reader)) for b in branches)
+            q.append(0.0)
+            for branch, (i0, i1) in zip(branches, indices, strict=True):
+                z = q[i1] - q[i0]
                 out = branch.kernel(branch.constants, branch.state, z, t)
                 branch.state = out[-1]
                 if branch.symbolic_state is not None:
@@ -255,6 +271,21 @@ class CommittedConnectors:
             return True if chain is None else chain(mbs, t)
 
         self.mbs.SetPostStepUserFunction(post_step)
+
+    def _coordinate_indices(self, object_number: int):
+        """Global ODE2 indices of a connector's two coordinate markers.
+
+        None for a marker on a node without ODE2 coordinates (ground).
+        """
+        out = []
+        for marker in self.mbs.GetObject(object_number)["markerNumbers"]:
+            data = self.mbs.GetMarker(marker)
+            node = data["nodeNumber"]
+            if self.mbs.GetNode(node)["nodeType"] == "PointGround":
+                out.append(None)
+            else:
+                out.append(self.mbs.GetNodeODE2Index(node) + data["coordinate"])
+        return tuple(out)
 
     @property
     def names(self) -> list[str]:

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .comfort import sperling_wz_from_psd, weighted_rms_from_psd
 from .equations import VehicleEquations, vehicle_equations
 from .parameters import CoachParameters
 from .secondary import SecondarySuspension
@@ -43,6 +44,12 @@ class AccelerationSpectrum:
         Rms acceleration over the frequency band [m/s^2].
     rail_psd : numpy.ndarray
         Temporal one-sided PSD of the rail input [m^2/Hz].
+    wz : dict[str, float]
+        Sperling's Wz from the PSD [-].
+    weighted_rms : dict[str, float]
+        Rms of the Wb-weighted acceleration (EN 12299) [m/s^2]; 6 times it is
+        the mean comfort N_MVZ of a stationary response whose 5-s rms values
+        do not scatter (a lower estimate of the standard's 95th percentile).
     speed : float
         Running speed [m/s].
     band : tuple of float
@@ -55,6 +62,8 @@ class AccelerationSpectrum:
     rail_psd: np.ndarray
     speed: float
     band: tuple
+    wz: dict
+    weighted_rms: dict
 
 
 def batched_receptance(eq: VehicleEquations, frequencies: np.ndarray,
@@ -124,4 +133,7 @@ def acceleration_spectrum(
     w4 = (2 * math.pi * f) ** 4
     psd = {name: w4 * np.abs(h[:, i]) ** 2 * rail_psd for name, i in POINTS.items()}
     rms = {name: float(math.sqrt(np.trapezoid(g, f))) for name, g in psd.items()}
-    return AccelerationSpectrum(f, psd, rms, rail_psd, float(speed), (lo, hi))
+    wz = {name: sperling_wz_from_psd(f, g) for name, g in psd.items()}
+    weighted = {name: weighted_rms_from_psd(f, g) for name, g in psd.items()}
+    return AccelerationSpectrum(f, psd, rms, rail_psd, float(speed), (lo, hi), wz,
+                                weighted)

@@ -169,6 +169,7 @@ def build_coach(
     if profile is not None:
         rail, rail_rate = _rail_inputs(params, profile, speed, time_step, steps)
     bogie_nodes = []
+    rail_tables = []
     for bogie, (_, _, pivot) in enumerate(BOGIES):
         axles = [2 * bogie, 2 * bogie + 1]
         node_b = mbs.AddNode(NodeGenericODE2(
@@ -188,8 +189,7 @@ def build_coach(
             nodeNumbers=[node_b], massMatrix=m_b, stiffnessMatrix=k_b,
             dampingMatrix=c_b, **kwargs))
         if table is not None and symbolic:
-            model.rail_inputs.append(_SymbolicRail(mbs, obj_b, table, time_step,
-                                                   f"{bogie}_{id(model)}"))
+            rail_tables.append((obj_b, table))
         m_carbody = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=node_c,
                                                        coordinate=pivot))
         m_bogie = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=node_b, coordinate=0))
@@ -198,16 +198,22 @@ def build_coach(
         mbs.AddObject(CoordinateSpringDamper(markerNumbers=pair,
                                              damping=params.secondary_damping))
         side = ("front", "rear")[bogie]
-        for k in range(params.mix_elements_per_bogie):
-            name = f"{side}_{k + 1}"
-            if secondary.is_linear:
-                k_el, c_el = secondary.kelvin_voigt(params)
+        names = [f"{side}_{k + 1}" for k in range(params.mix_elements_per_bogie)]
+        if secondary.is_linear:
+            k_el, c_el = secondary.kelvin_voigt(params)
+            for name in names:
                 obj = mbs.AddObject(CoordinateSpringDamper(
                     markerNumbers=pair, stiffness=k_el, damping=c_el))
-            else:
-                obj = model.connectors.add(MixElementLaw(params.mix_element), pair,
-                                           name, symbolic=symbolic)
-            model.element_objects.append((name, obj))
+                model.element_objects.append((name, obj))
+        else:
+            # The elements of a bogie sit between the same two coordinates:
+            # one connector carries them all, each keeps its own record.
+            obj = model.connectors.add(MixElementLaw(params.mix_element), pair,
+                                       names, symbolic=symbolic)
+            model.element_objects += [(name, obj) for name in names]
+    if rail_tables:
+        model.rail_inputs.append(_SymbolicRail(mbs, rail_tables, time_step,
+                                               f"rail_{id(model)}"))
     model.carbody_node = node_c
     model.bogie_nodes = bogie_nodes
     model.steps = steps
@@ -245,38 +251,53 @@ def _rail_force_functions(b_k, b_c, table, time_step, fallback):
 
 
 class _SymbolicRail:
-    """A bogie's rail input as a symbolic user function reading a named vector.
+    """The bogies' rail input as symbolic user functions reading a named vector.
 
-    The post-step hook after step n sets the vector to the generalised force
-    of step n + 1 (and Exudyn calls it once before the first step), so no
-    Python runs inside the Newton iterations. This needs fixed steps: the
-    solver's adaptive step reduction is switched off, and a failing step
-    stops the run with an error instead of silently using the wrong input.
+    One named vector holds the generalised rail forces of every bogie; the
+    post-step hook after step n loads those of step n + 1 (Exudyn calls it
+    once before the first step), so no Python runs inside the Newton
+    iterations. This needs fixed steps: the solver's adaptive step reduction
+    is switched off, and a failing step stops the run with an error instead
+    of silently using the wrong input.
     """
 
-    def __init__(self, mbs, object_number, table, time_step, tag):
-        self.table = table
+    def __init__(self, mbs, tables, time_step, tag):
+        # rows as Python lists: SetVector takes them without conversion
+        self.rows = np.hstack([table for _, table in tables]).tolist()
+        self.last = len(self.rows) - 1
         self.time_step = time_step
-        self.vector = exu.symbolic.Vector(f"rail_{tag}", list(table[0]))
+        self.vector = exu.symbolic.Vector(tag, self.rows[0])
+        self.functions = []
         vector = self.vector
+        def reader(columns):
+            def force(mbs, t, itemNumber, q, q_t):
+                return [vector[i] for i in columns]
+            return force
 
-        def force(mbs, t, itemNumber, q, q_t):
-            return vector
+        for k, (object_number, table) in enumerate(tables):
+            columns = range(k * table.shape[1], (k + 1) * table.shape[1])
+            function = CreateSymbolicUserFunction(mbs, reader(columns),
+                                                  "forceUserFunction", object_number)
+            mbs.SetObjectParameter(object_number, "forceUserFunction", function)
+            zero = np.zeros((table.shape[1], table.shape[1]))
 
-        self.function = CreateSymbolicUserFunction(mbs, force, "forceUserFunction",
-                                                   object_number)
-        mbs.SetObjectParameter(object_number, "forceUserFunction", self.function)
-        zero = np.zeros((table.shape[1], table.shape[1]))
+            def jacobian(mbs, t, item_number, q, q_t, f_ode2, f_ode2_t, zero=zero):
+                return zero
 
-        def jacobian(mbs, t, item_number, q, q_t, f_ode2, f_ode2_t):
-            return zero
-
-        mbs.SetObjectParameter(object_number, "jacobianUserFunction", jacobian)
+            mbs.SetObjectParameter(object_number, "jacobianUserFunction", jacobian)
+            self.functions.append(function)  # kept alive: owns the expression
 
     def advance(self, t: float) -> None:
         """Load the input of the step after the one ending at ``t`` [s]."""
-        n = min(int(round(t / self.time_step)) + 1, self.table.shape[0] - 1)
-        self.vector.SetVector(self.table[n])
+        n = int(t / self.time_step + 1.5)
+        self.vector.SetVector(self.rows[n if n < self.last else self.last])
+
+
+#: Relative Newton tolerance of the coach runs. Exudyn's default is 1e-8;
+#: 1e-6 is 9 % faster at 4 ms and leaves the acceleration rms unchanged to
+#: five digits (measured against the convergence test's reference), far below
+#: the 0.5 % time-step error.
+NEWTON_TOLERANCE = 1e-6
 
 
 def _settings(model: CoachModel, spectral_radius: float, newton: str):
@@ -287,6 +308,7 @@ def _settings(model: CoachModel, spectral_radius: float, newton: str):
     ti.verboseMode = 0
     ti.generalizedAlpha.spectralRadius = spectral_radius
     ti.newton.useModifiedNewton = newton == "modified"
+    ti.newton.relativeTolerance = NEWTON_TOLERANCE
     settings.solution.file.write = False
     settings.solution.sensors.writePeriod = model.output_step
     settings.linearSolver.solverType = exu.LinearSolverType.EXUdense
