@@ -78,7 +78,7 @@ def run_rk4(params, profile, speed, duration, step, output_step):
         t0 = i * step
         states = peer.states
 
-        def f(k, y_, t_):
+        def f(k, y_, t_, states=states):
             return np.concatenate([y_[n:], peer.acceleration(
                 t_, y_, rail[k], rail_t[k], states)])
 

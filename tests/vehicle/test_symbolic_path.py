@@ -27,8 +27,9 @@ def test_symbolic_kernel_evaluates_to_the_float_kernel():
     expressions = mix_element_kernel(law.constants, [state[i] for i in range(7)],
                                      z, t, connector.SYMBOLIC_MATH)
     rng = np.random.default_rng(1)
-    history = law.run(np.arange(1, 400) * 2e-3,
-                      0.02 * np.sin(np.arange(1, 400) * 0.07) + rng.normal(0, 1e-3, 399))
+    steps = np.arange(1, 400)
+    history = law.run(steps * 2e-3,
+                      0.02 * np.sin(steps * 0.07) + rng.normal(0, 1e-3, 399))
     checked = 0
     for k in range(0, 399, 7):
         committed = law.run(history.time[: k + 1], history.z[: k + 1]).final_state
