@@ -198,9 +198,24 @@ def _cmd_run(args) -> int:
 
 
 def _cmd_validate(args) -> int:
+    from .ride import COACH_KINDS, check_point, grid
+
     scenario = load_scenario(_resolve_file(args.file))
+    detail = ""
+    if scenario.kind in COACH_KINDS:
+        points = grid(scenario)
+        problems = []
+        for point in points:
+            try:
+                check_point(scenario.values, point)
+            except ValueError as error:
+                problems.append(f"{point.key}: {error}")
+        if problems:
+            raise UsageError(f"{scenario.path}: {len(problems)} of {len(points)} "
+                             f"grid points cannot run; first: {problems[0]}")
+        detail = f", {len(points)} grid point(s)"
     print(f"{scenario.path}: valid scenario {scenario.name!r} "
-          f"of kind {scenario.kind!r}")
+          f"of kind {scenario.kind!r}{detail}")
     return 0
 
 

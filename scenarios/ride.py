@@ -32,7 +32,8 @@ from .vehicle_config import (
     track_profile,
 )
 
-__all__ = ["RunPoint", "grid", "run_point", "run_ride", "run_comparison",
+__all__ = ["RunPoint", "grid", "check_point", "run_point", "run_ride",
+           "run_comparison",
            "metrics_row", "COACH_KINDS"]
 
 COACH_KINDS = ("ride", "comparison", "sweep")
@@ -102,6 +103,33 @@ def grid(scenario: Scenario) -> list[RunPoint]:
         raise ValueError(f"{scenario.path}: the grid lists a point twice "
                          "(repeated speed, seed, spectrum or variant)")
     return points
+
+
+def check_point(values: dict, point: RunPoint) -> None:
+    """Check a grid point's inputs without simulating (for ``validate``).
+
+    Raises
+    ------
+    ValueError
+        For a speed <= 0, a bad coach or suspension parameter, or a run too
+        short for the ride metrics.
+    """
+    coach_parameters(values["vehicle"], values["element"])
+    next(s for s in secondary_variants(values["secondary"])
+         if s.variant == point.variant)
+    if not point.speed > 0:
+        raise ValueError(f"speed={point.speed * 3.6:g} km/h is invalid; allowed: "
+                         "speed > 0")
+    run = values["run"]
+    duration = run["distance"] / point.speed
+    if duration - run["run_in"] < 5.0:
+        raise ValueError(
+            f"{run['distance']:g} m at {point.speed * 3.6:g} km/h last "
+            f"{duration:.1f} s; with a {run['run_in']:g} s run-in, less than the "
+            "5 s the ride metrics need")
+    if run["output_step"] > 5e-3 + 1e-12:
+        raise ValueError(f"output_step={run['output_step']:g} s is too coarse for "
+                         "the ride metrics; allowed: <= 5 ms (200 Hz)")
 
 
 def run_point(values: dict, point: RunPoint, base_dir: str | None = None):

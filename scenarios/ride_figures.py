@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
+from vehicle.comfort import continuous_comfort
 from vehicle.ride import POINTS, response_psd
 from vehicle.weighting import WEIGHTINGS
 
@@ -92,6 +93,22 @@ def ride_figures(out: Path, response, metrics, run_in: float, fd=None) -> list[s
     ax.legend(fontsize=8)
     fig.tight_layout()
     names.append(save_figure(fig, out / "hysteresis.png"))
+
+    fig, ax = plt.subplots(figsize=(9, 4.2))
+    for point, field in POINTS.items():
+        t, cc = continuous_comfort(getattr(response, field), fs)
+        keep = t >= run_in + 5.0  # 5-s windows entirely after the run-in
+        ax.plot(response.time[0] + t[keep], cc[keep], color=_POINT_COLORS[point],
+                lw=1.0, label=f"{point}: N_MVZ {metrics.n_mvz[point]:.2f}")
+        ax.axhline(metrics.n_mvz[point] / 6, color=_POINT_COLORS[point], ls=":",
+                   lw=0.8)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("Cc_z, Wb-weighted 5-s rms [m/s$^2$]")
+    ax.set_title("EN 12299 continuous comfort (dotted: a_ZP95 = N_MVZ / 6)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    names.append(save_figure(fig, out / "comfort.png"))
 
     fig, axes = plt.subplots(2, 1, figsize=(9, 6))
     axes[0].plot(late.time, late.bounce * 1e3, lw=0.7, label="bounce [mm]")

@@ -7,8 +7,9 @@ does only the points that have no file yet; a point that failed is recorded
 with its error and, unless asked, not retried. A run folder is named after a
 hash of the resolved scenario, so the same command resumes the same sweep.
 
-Points run in this process (one worker), on local worker processes
-(``workers > 1``), or on a Dask cluster (``scheduler`` address). Every worker
+Points run in this process (one worker), in this process and
+``workers - 1`` local worker processes, or on a Dask cluster (``scheduler``
+address). Every worker
 builds its own Exudyn model: a built system cannot be sent between processes.
 """
 
@@ -23,6 +24,7 @@ import sys
 import threading
 import time
 import traceback
+from collections import deque
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from contextlib import contextmanager
@@ -269,24 +271,61 @@ def run_sweep(
 
 
 def _run_local(workers, values, todo, base_dir, record, stop):
+    """Share the points between this process and ``workers - 1`` children.
+
+    The parent computes points itself between collecting the children's
+    results, so its start-up is not idle time and ``workers`` processes are
+    busy in all. A child gets its next point the moment it finishes one (a
+    done-callback refills it), and the longest runs (lowest speeds) go first,
+    so the sweep does not end waiting on one long point.
+    """
     context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=workers, mp_context=context,
+    queue = deque(sorted(todo, key=lambda p: -1.0 / p.speed if p.speed > 0 else 0))
+    results: deque = deque()
+    lock = threading.Lock()
+    with ProcessPoolExecutor(max_workers=workers - 1, mp_context=context,
                              initializer=_ignore_interrupts) as pool:
-        pending = {pool.submit(sweep_task, values, p.as_task(), base_dir)
-                   for p in todo}
-        cancelled = False
+        in_flight = set()
+
+        def submit():
+            with lock:
+                if not queue or stop.requested:
+                    return
+                point = queue.popleft()
+                future = pool.submit(sweep_task, values, point.as_task(), base_dir)
+                in_flight.add(future)
+            future.add_done_callback(finished)
+
+        def finished(future):
+            with lock:
+                in_flight.discard(future)
+                results.append(future)
+            try:
+                submit()
+            except BrokenProcessPool:  # reported by drain() through the result
+                pass
+
+        def drain():
+            while results:
+                future = results.popleft()
+                if not future.cancelled():
+                    record(future.result())
+
         try:
-            while pending:
-                if stop.requested and not cancelled:
-                    # the running points finish and are recorded
-                    cancelled = True
-                    for future in pending:
-                        future.cancel()
-                finished, pending = wait(pending, timeout=0.2,
-                                         return_when=FIRST_COMPLETED)
-                for future in finished:
-                    if not future.cancelled():
-                        record(future.result())
+            for _ in range(workers - 1):
+                submit()
+            while True:
+                drain()
+                with lock:
+                    point = queue.popleft() if queue and not stop.requested else None
+                    busy = bool(in_flight)
+                if point is not None:
+                    record(sweep_task(values, point.as_task(), base_dir))
+                elif busy:
+                    wait(list(in_flight), timeout=0.2, return_when=FIRST_COMPLETED)
+                else:
+                    break
+            drain()
         except BaseException:
             pool.shutdown(wait=False, cancel_futures=True)
             raise

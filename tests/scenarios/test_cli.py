@@ -78,3 +78,20 @@ def test_list_and_validate(capsys):
     assert "INVALID" not in out
     code, out, _ = run(capsys, "validate", "scenarios/dumitriu2016_element.toml")
     assert code == 0 and "valid scenario 'dumitriu2016_element'" in out
+
+
+def test_every_data_file_of_the_scenarios_package_is_installed():
+    # A non-editable install ships only what package-data names; the element
+    # study reads data/dumitriu2016_section5.csv at run time.
+    import fnmatch
+    import tomllib
+    from pathlib import Path
+
+    root = Path(__file__).parents[2]
+    patterns = tomllib.loads((root / "pyproject.toml").read_text())["tool"][
+        "setuptools"]["package-data"]["scenarios"]
+    folder = root / "scenarios"
+    for path in folder.rglob("*"):
+        if path.is_file() and path.suffix not in (".py", ".pyc"):
+            relative = path.relative_to(folder).as_posix()
+            assert any(fnmatch.fnmatch(relative, p) for p in patterns), relative

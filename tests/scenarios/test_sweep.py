@@ -24,6 +24,15 @@ def _rows(folder):
         return list(csv.DictReader(handle))
 
 
+def test_validate_reports_the_bad_grid_point(small_scenario, capsys):
+    from scenarios.cli import main
+
+    assert main(["validate", str(small_scenario(**GRID))]) == 2
+    err = capsys.readouterr().err
+    assert "4 of 12 grid points cannot run" in err
+    assert "speed=-5 km/h is invalid" in err
+
+
 def test_failed_points_are_recorded_and_the_rest_runs(small_scenario, tmp_path):
     scenario = load_scenario(small_scenario(**GRID))
     summary = run_sweep(scenario, tmp_path, progress=False)
