@@ -52,12 +52,16 @@ def main():
     rows.append((f"numpy rig, 10 mm 1 Hz, {steps} steps/cycle, {rig.cycles} cycles",
                  f"{dt * 1e3:.1f} ms, {rig.cycles * steps / dt:,.0f} steps/s"))
     for steps in (200, 1000):
-        ex = run_exudyn_rig(P, 0.01, 1.0, steps)
-        simulated = ex.cycles * 1.0
-        dt = median_time(lambda s=steps: run_exudyn_rig(P, 0.01, 1.0, s), args.repeat)
-        rows.append((f"Exudyn rig, 10 mm 1 Hz, h = {1 / steps * 1e3:g} ms",
-                     f"{dt / simulated * 1e3:.1f} ms wall per simulated s "
-                     f"({ex.cycles * steps / dt:,.0f} steps/s)"))
+        for symbolic in (False, True):
+            ex = run_exudyn_rig(P, 0.01, 1.0, steps, symbolic=symbolic)
+            simulated = ex.cycles * 1.0
+            dt = median_time(lambda s=steps, y=symbolic: run_exudyn_rig(
+                P, 0.01, 1.0, s, symbolic=y), args.repeat)
+            kind = "symbolic" if symbolic else "Python"
+            rows.append((f"Exudyn rig ({kind} user function), 10 mm 1 Hz, "
+                         f"h = {1 / steps * 1e3:g} ms",
+                         f"{dt / simulated * 1e3:.1f} ms wall per simulated s "
+                         f"({ex.cycles * steps / dt:,.0f} steps/s)"))
     width = max(len(r[0]) for r in rows)
     print(f"{'benchmark':<{width}}  result (median of {args.repeat})")
     for name, value in rows:

@@ -39,6 +39,10 @@ __all__ = ["SweepSummary", "SweepInterrupted", "run_sweep", "sweep_task",
            "default_run_name"]
 
 
+#: Seconds between refreshes of metrics.csv while a sweep runs.
+TABLE_REFRESH = 2.0
+
+
 class SweepInterrupted(RuntimeError):
     """The sweep stopped early (Ctrl-C or a lost worker); what is done is kept."""
 
@@ -229,6 +233,7 @@ def run_sweep(
     bar = Progress(len(todo), "sweep", progress)
     start = time.perf_counter()
     computed = 0
+    table_written = [start]
 
     def record(row: dict) -> None:
         nonlocal computed
@@ -236,7 +241,12 @@ def run_sweep(
         write_json(folder / "points" / f"{key}.json", row)
         done[key] = row
         computed += 1
-        _write_outputs(folder, scenario, points, done, final=False)
+        # The point file is the record; the table is derived from the point
+        # files, so refreshing it every few seconds loses nothing.
+        now = time.perf_counter()
+        if now - table_written[0] > TABLE_REFRESH:
+            _write_outputs(folder, scenario, points, done, final=False)
+            table_written[0] = now
         bar.step(f"{key} {row['status']}")
 
     try:
