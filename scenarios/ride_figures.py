@@ -6,8 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
-from vehicle.comfort import continuous_comfort
-from vehicle.ride import POINTS, response_psd
+from vehicle.comfort import continuous_comfort, response_psd
+from vehicle.ride import POINTS
 from vehicle.weighting import WEIGHTINGS
 
 from .element_figures import plt, save_figure

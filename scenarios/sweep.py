@@ -262,17 +262,14 @@ def run_sweep(
                 _run_local(workers, scenario.values, todo, base_dir, record, stop)
             if stop.requested:
                 raise KeyboardInterrupt
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, BrokenProcessPool) as error:
         _write_outputs(folder, scenario, points, done, final=False)
+        reason = ("interrupted" if isinstance(error, KeyboardInterrupt)
+                  else "a worker process died")
+        finished = sum(p.key in done for p in points)
         raise SweepInterrupted(
-            f"interrupted: {len([p for p in points if p.key in done])} of "
-            f"{len(points)} points are done in {folder}; run again to resume"
-        ) from None
-    except BrokenProcessPool:
-        _write_outputs(folder, scenario, points, done, final=False)
-        raise SweepInterrupted(
-            f"a worker process died: {len([p for p in points if p.key in done])} "
-            f"of {len(points)} points are done in {folder}; run again to resume"
+            f"{reason}: {finished} of {len(points)} points are done in {folder}; "
+            "run again to resume"
         ) from None
     passed = _write_outputs(folder, scenario, points, done, final=True)
     failed = sum(1 for p in points if done.get(p.key, {}).get("status") == "failed")

@@ -30,6 +30,8 @@ __all__ = [
     "RigResult",
     "measure_cycle",
     "run_rig",
+    "check_rig_input",
+    "stabilised",
 ]
 
 
@@ -162,6 +164,46 @@ def measure_cycle(loop: CycleLoop, amplitude: float):
     return f_1, f_2, total, components
 
 
+def check_rig_input(amplitude, frequency, steps_per_cycle):
+    """Validate a rig's operating point and time steps per cycle.
+
+    Returns
+    -------
+    tuple
+        (amplitude [m], frequency [Hz], steps_per_cycle [-]).
+
+    Raises
+    ------
+    ValueError
+        For amplitude or frequency <= 0, or steps_per_cycle not an integer
+        >= 16.
+    """
+    z_o, f = _check_operating_point(amplitude, frequency)
+    if int(steps_per_cycle) != steps_per_cycle or steps_per_cycle < 16:
+        raise ValueError(
+            f"steps_per_cycle={steps_per_cycle!r} is invalid; allowed: an "
+            "integer >= 16"
+        )
+    return z_o, f, int(steps_per_cycle)
+
+
+def stabilised(history, tolerance: float) -> bool:
+    """True once S and D of the last two of at least three cycles agree.
+
+    Parameters
+    ----------
+    history : list of (stiffness, damping)
+        Per-cycle measures.
+    tolerance : float
+        Relative change allowed in both [-].
+    """
+    if len(history) < 3:
+        return False
+    (s_prev, d_prev), (s, d) = history[-2], history[-1]
+    return abs(s - s_prev) <= tolerance * abs(s_prev) and abs(
+        d - d_prev) <= tolerance * abs(d_prev)
+
+
 def run_rig(
     parameters: MixElementParameters,
     amplitude: float,
@@ -200,13 +242,7 @@ def run_rig(
     RuntimeError
         If the cycle has not stabilised within ``max_cycles``.
     """
-    z_o, f = _check_operating_point(amplitude, frequency)
-    if int(steps_per_cycle) != steps_per_cycle or steps_per_cycle < 16:
-        raise ValueError(
-            f"steps_per_cycle={steps_per_cycle!r} is invalid; allowed: an "
-            "integer >= 16"
-        )
-    steps_per_cycle = int(steps_per_cycle)
+    z_o, f, steps_per_cycle = check_rig_input(amplitude, frequency, steps_per_cycle)
     law = MixElementLaw(parameters)
     dt = 1.0 / (f * steps_per_cycle)
     omega = 2.0 * math.pi * f
@@ -230,15 +266,9 @@ def run_rig(
         first = {name: getattr(loop, name)[-1:] for name in names}
         f_1, f_2, total, components = measure_cycle(loop, z_o)
         history.append((total.stiffness, total.damping))
-        if cycle >= 2:
-            s_prev, d_prev = history[-2]
-            if abs(total.stiffness - s_prev) <= tolerance * abs(s_prev) and abs(
-                total.damping - d_prev
-            ) <= tolerance * abs(d_prev):
-                return RigResult(
-                    "rig", z_o, f, dt, cycle + 1, f_1, f_2, total, components,
-                    loop, np.array(history),
-                )
+        if stabilised(history, tolerance):
+            return RigResult("rig", z_o, f, dt, cycle + 1, f_1, f_2, total,
+                             components, loop, np.array(history))
     raise RuntimeError(
         f"the rig did not stabilise within {max_cycles} cycles at "
         f"z_o={z_o:g} m, f={f:g} Hz (tolerance {tolerance:g}); raise max_cycles"

@@ -43,6 +43,7 @@ __all__ = [
     "comfort_scale",
     "weighted_rms_from_psd",
     "band_pass",
+    "response_psd",
 ]
 
 #: Default limits of the carbody statistics [m/s^2]: rms 0.75 and maximum 2.5
@@ -206,6 +207,19 @@ def sperling_wz_from_psd(frequency, psd) -> float:
     return float((2.0 * np.trapezoid(sperling_weighting(f) ** 2 * g_cm, f)) ** 0.15)
 
 
+def response_psd(signal, sample_rate: float, resolution: float = 0.05):
+    """One-sided Welch PSD (Hann, 50 % overlap) with a frequency resolution [Hz].
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        Frequencies [Hz] and PSD [unit^2/Hz].
+    """
+    x = np.asarray(signal, dtype=float)
+    nperseg = min(x.size, int(2 ** math.ceil(math.log2(sample_rate / resolution))))
+    return welch(x - x.mean(), fs=sample_rate, nperseg=nperseg)
+
+
 def sperling_wz(acceleration, sample_rate: float) -> float:
     """Sperling's Wz of a sampled vertical acceleration [m/s^2] (Welch PSD).
 
@@ -217,9 +231,7 @@ def sperling_wz(acceleration, sample_rate: float) -> float:
         Sampling rate [Hz].
     """
     a = _check_signal(acceleration, sample_rate, 2.0)
-    nperseg = min(a.size, int(2 ** math.ceil(math.log2(20 * sample_rate))))
-    f, g = welch(a - a.mean(), fs=sample_rate, nperseg=nperseg, window="hann")
-    return sperling_wz_from_psd(f, g)
+    return sperling_wz_from_psd(*response_psd(a, sample_rate))
 
 
 def weighted_rms_from_psd(frequency, psd, name: str = "Wb") -> float:

@@ -24,8 +24,13 @@ from exudyn.itemInterface import (
 )
 
 from suspension import COMPONENT_NAMES, MixElementLaw, MixElementParameters
-from suspension.harmonic import _check_operating_point
-from suspension.rig import CycleLoop, RigResult, measure_cycle
+from suspension.rig import (
+    CycleLoop,
+    RigResult,
+    check_rig_input,
+    measure_cycle,
+    stabilised,
+)
 
 from .exudyn_connector import CommittedConnectors, ConnectorRecord
 
@@ -124,12 +129,7 @@ def run_exudyn_rig(
     RuntimeError
         If the solver fails or the cycle has not stabilised in ``max_cycles``.
     """
-    z_o, f = _check_operating_point(amplitude, frequency)
-    if int(steps_per_cycle) != steps_per_cycle or steps_per_cycle < 16:
-        raise ValueError(
-            f"steps_per_cycle={steps_per_cycle!r} is invalid; allowed: an "
-            "integer >= 16"
-        )
+    z_o, f, steps_per_cycle = check_rig_input(amplitude, frequency, steps_per_cycle)
     if not 0.0 <= spectral_radius <= 1.0:
         raise ValueError(
             f"spectral_radius={spectral_radius} is invalid; allowed: 0 to 1"
@@ -180,13 +180,9 @@ def run_exudyn_rig(
         history.append((total.stiffness, total.damping))
         measured.update(f_1=f_1, f_2=f_2, total=total, components=components,
                         loop=loop)
-        if len(history) >= 3:
-            s_prev, d_prev = history[-2]
-            if abs(total.stiffness - s_prev) <= tolerance * abs(s_prev) and abs(
-                total.damping - d_prev
-            ) <= tolerance * abs(d_prev):
-                measured["stable"] = True
-                return False  # stop the simulation after this step
+        if stabilised(history, tolerance):
+            measured["stable"] = True
+            return False  # stop the simulation after this step
         return True
 
     connectors.install(chain=check_cycle)

@@ -2,21 +2,20 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
-from scipy.signal import welch
 
 from .comfort import (
     carbody_statistics,
     comfort_scale,
     mean_comfort_vertical,
+    response_psd,
     sperling_wz,
 )
 from .response import VehicleResponse
 
-__all__ = ["RideMetrics", "evaluate_ride", "response_psd", "POINTS", "peak_in"]
+__all__ = ["RideMetrics", "evaluate_ride", "POINTS", "peak_in"]
 
 #: Carbody points rated: name and the response field holding the acceleration.
 POINTS = {"centre": "acceleration_centre", "front": "acceleration_front",
@@ -99,19 +98,6 @@ class RideMetrics:
                 out[key] = value
         out["all_pass"] = self.all_pass
         return out
-
-
-def response_psd(signal, sample_rate: float, resolution: float = 0.05):
-    """One-sided Welch PSD (Hann, 50 % overlap) with a frequency resolution [Hz].
-
-    Returns
-    -------
-    tuple of numpy.ndarray
-        Frequencies [Hz] and PSD [unit^2/Hz].
-    """
-    x = np.asarray(signal, dtype=float)
-    nperseg = min(x.size, int(2 ** math.ceil(math.log2(sample_rate / resolution))))
-    return welch(x - x.mean(), fs=sample_rate, nperseg=nperseg)
 
 
 def peak_in(frequency, psd, band) -> float:
