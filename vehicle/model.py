@@ -13,11 +13,15 @@ Built from its parts, each an Exudyn item:
   delayed by its distance over the speed);
 - secondary suspension per bogie: ``CoordinateSpringDamper`` connectors between
   the bogie bounce coordinate and the carbody coordinate above its pivot: the
-  hydraulic damper, and per element either a mix element through
-  :class:`~vehicle.exudyn_connector.CommittedConnectors` (nonlinear) or a
-  linear spring-damper (linear variants).
+  hydraulic damper, and either the mix elements through
+  :class:`~vehicle.exudyn_connector.CommittedConnectors` (nonlinear; one
+  connector carries a bogie's parallel elements) or a linear spring-damper
+  per element (linear variants).
 
 Solved with Exudyn's implicit generalized-alpha integrator at a fixed step.
+By default the mix elements and the rail input are symbolic user functions
+evaluated in C++, recorded from the same kernel code as the Python law; the
+element states are committed once per accepted step in the post-step hook.
 """
 
 from __future__ import annotations
@@ -55,8 +59,8 @@ _OUT = exu.OutputVariableType
 class CoachModel:
     """A built Exudyn system of the coach, ready to solve.
 
-    Use :func:`build_coach`; then :meth:`solve`. Attributes hold the Exudyn
-    system (``mbs``), the node numbers and the connectors.
+    Made by :func:`build_coach` (and solved by :func:`simulate`). Attributes
+    hold the Exudyn system (``mbs``), the node numbers and the connectors.
     """
 
     def __init__(self, params, secondary, profile, speed, time_step, duration,
@@ -74,18 +78,23 @@ class CoachModel:
             self.mbs, record_every=max(int(round(output_step / time_step)), 1)
         )
         self.element_objects: list[tuple[str, int]] = []
-        self.sensors: dict[str, int] = {}
-        self.rail_inputs: list = []  # _SymbolicRail per bogie (symbolic path)
+        self.rail_inputs: list = []  # one _SymbolicRail (symbolic path)
         self.symbolic = False
+
+
+def _track_positions(params: CoachParameters, speed: float, t) -> np.ndarray:
+    """Track position of each wheelset at times ``t``, shape (len(t), 4) [m].
+
+    The leading wheelset starts at the start of the profile; the others
+    follow on the flat track before it (zero height).
+    """
+    x = np.array(params.wheelset_positions)
+    return speed * np.atleast_1d(t)[:, None] + (x - x[0])[None, :]
 
 
 def _rail_inputs(params, profile, speed, time_step, steps):
     """Rail height and velocity under each wheelset at every step, (n+1, 4)."""
-    x = np.array(params.wheelset_positions)
-    t = np.arange(steps + 1) * time_step
-    # The leading wheelset starts at the start of the profile; the others
-    # follow on the flat track before it (zero height).
-    s = speed * t[:, None] + (x - x[0])[None, :]
+    s = _track_positions(params, speed, np.arange(steps + 1) * time_step)
     return profile.at(s), speed * profile.slope(s)
 
 
@@ -221,8 +230,7 @@ def build_coach(
 
 
 def _rail_at(params, profile, speed, t, cols):
-    x = np.array(params.wheelset_positions)
-    s = speed * t + (x - x[0])[cols]
+    s = _track_positions(params, speed, t)[0, cols]
     return profile.at(s), speed * profile.slope(s)
 
 
@@ -447,8 +455,7 @@ def _collect(model: CoachModel, sensors) -> VehicleResponse:
         records = [model.connectors.record(n) for n in names]
         z = np.array([_on_times(r.time, r.z, time) for r in records])
         f = np.array([_on_times(r.time, r.force, time) for r in records])
-    x = np.array(model.params.wheelset_positions)
-    rail = model.profile.at(model.speed * time[:, None] + (x - x[0])[None, :]).T
+    rail = model.profile.at(_track_positions(model.params, model.speed, time)).T
     return VehicleResponse(
         time=time,
         acceleration_centre=carbody_tt[:, 2],
