@@ -24,7 +24,7 @@ from pathlib import Path
 from vehicle.comfort import CARBODY_LIMITS
 
 from .loader import Field, Scenario, register_kind
-from .runner import atomic_write_text, write_json
+from .runner import Progress, atomic_write_text, write_json
 from .vehicle_config import (
     VEHICLE_SECTIONS,
     coach_parameters,
@@ -132,7 +132,8 @@ def check_point(values: dict, point: RunPoint) -> None:
                          "the ride metrics; allowed: <= 5 ms (200 Hz)")
 
 
-def run_point(values: dict, point: RunPoint, base_dir: str | None = None):
+def run_point(values: dict, point: RunPoint, base_dir: str | None = None,
+              progress=None):
     """Simulate one grid point and rate it.
 
     Parameters
@@ -143,6 +144,8 @@ def run_point(values: dict, point: RunPoint, base_dir: str | None = None):
         Which run.
     base_dir : str, optional
         Folder the scenario file is in (for a relative profile file).
+    progress : callable, optional
+        Called with the fraction simulated, about a hundred times.
 
     Returns
     -------
@@ -161,7 +164,7 @@ def run_point(values: dict, point: RunPoint, base_dir: str | None = None):
     profile = track_profile(values["track"], point.spectrum, point.seed,
                             run["distance"] + 1.0, base_dir)
     response = simulate(params, secondary, profile, point.speed, duration,
-                        time_step=step, output_step=out_step)
+                        time_step=step, output_step=out_step, progress=progress)
     metrics = evaluate_ride(response, run["run_in"], dict(values["limits"]))
     return response, metrics, params, secondary
 
@@ -210,6 +213,33 @@ def write_timeseries(path: Path, response) -> None:
     atomic_write_text(path, buffer.getvalue())
 
 
+def write_psd(path: Path, response, run_in: float) -> None:
+    """Welch PSDs after the run-in: carbody accelerations and modal coordinates.
+
+    Columns "frequency [Hz]", "acceleration_centre [(m/s^2)^2/Hz]", ...,
+    "bounce [m^2/Hz]", "pitch [rad^2/Hz]", "bending [m^2/Hz]".
+    """
+    import numpy as np
+
+    from vehicle.comfort import response_psd
+
+    late = response.after(response.time[0] + run_in)
+    fs = 1.0 / float(np.median(np.diff(late.time)))
+    columns = {}
+    for name, unit in (("acceleration_centre", "(m/s^2)^2/Hz"),
+                       ("acceleration_front", "(m/s^2)^2/Hz"),
+                       ("acceleration_rear", "(m/s^2)^2/Hz"),
+                       ("bounce", "m^2/Hz"), ("pitch", "rad^2/Hz"),
+                       ("bending", "m^2/Hz")):
+        f, g = response_psd(getattr(late, name), fs)
+        columns.setdefault("frequency [Hz]", f)
+        columns[f"{name} [{unit}]"] = g
+    buffer = io.StringIO()
+    np.savetxt(buffer, np.column_stack(list(columns.values())), delimiter=",",
+               fmt="%.17g", header=",".join(columns), comments="")
+    atomic_write_text(path, buffer.getvalue())
+
+
 def _base_dir(scenario: Scenario):
     return str(scenario.path.parent) if scenario.path else None
 
@@ -223,13 +253,14 @@ def run_ride(scenario: Scenario, out: Path, progress: bool = True) -> dict:
     points = grid(scenario)
     _require_single(scenario, points)
     point = points[0]
-    if progress:
-        print(f"running {point.key} ...", flush=True)
+    bar = Progress(100, f"simulating {point.key}", progress)
     start = time.perf_counter()
-    response, metrics, params, secondary = run_point(scenario.values, point,
-                                                     _base_dir(scenario))
+    response, metrics, params, secondary = run_point(
+        scenario.values, point, _base_dir(scenario),
+        progress=lambda fraction: bar.step(f"{fraction:.0%}"))
     wall = time.perf_counter() - start
     write_timeseries(out / "timeseries.csv", response)
+    write_psd(out / "psd.csv", response, scenario.section("run")["run_in"])
     track = scenario.section("track")
     fd = acceleration_spectrum(params, secondary, point.spectrum, point.speed,
                                (track["band_min"], track["band_max"]))

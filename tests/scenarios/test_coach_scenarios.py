@@ -20,7 +20,7 @@ def test_ride_run_writes_everything_and_reproduces_bit_for_bit(
                      "--run", run, "--quiet"]) == 0
     a, b = (tmp_path / "res" / "t" / r for r in ("a", "b"))
     for name in ("accelerations.png", "psd.png", "hysteresis.png", "modal.png",
-                 "comfort.png",
+                 "comfort.png", "psd.csv",
                  "report.md", "metrics.json", "timeseries.csv", "scenario.toml",
                  "resolved.json", "versions.json"):
         assert (a / name).exists(), name
