@@ -7,8 +7,8 @@ build, solve and read-out of the results included).
 """
 
 import argparse
-import statistics
-import time
+
+from timing import timed
 
 from vehicle.frequency_domain import acceleration_spectrum
 from vehicle.model import simulate
@@ -18,15 +18,6 @@ from vehicle.track import synthesise
 
 SPEED = 160 / 3.6
 DISTANCE = 1000.0
-
-
-def median_time(function, repeat):
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
 
 
 def main():
@@ -39,14 +30,14 @@ def main():
     for variant, step in (("nonlinear", 4e-3), ("nonlinear", 2e-3),
                           ("linear", 4e-3)):
         secondary = SecondarySuspension(variant)
-        wall = median_time(lambda s=secondary, h=step: simulate(
+        wall, _ = timed(lambda s=secondary, h=step: simulate(
             REFERENCE_COACH, s, profile, SPEED, duration, time_step=h,
             output_step=4e-3), args.repeat)
         rows.append((f"{variant}, 1 km at 160 km/h ({duration:.1f} s), h = "
                      f"{step * 1e3:g} ms",
                      f"{wall:.3f} s wall, real-time factor {duration / wall:.0f}, "
                      f"{wall / (duration / step) * 1e6:.1f} us/step"))
-    wall = median_time(lambda: acceleration_spectrum(
+    wall, _ = timed(lambda: acceleration_spectrum(
         REFERENCE_COACH, SecondarySuspension("nonlinear"), "ore-b176-low", SPEED),
         args.repeat)
     rows.append(("frequency domain: PSD + rms, 3 points, one speed",

@@ -5,24 +5,14 @@ Prints a table; medians of N repeats (this machine is shared and noisy).
 """
 
 import argparse
-import statistics
-import time
 
 import numpy as np
+from timing import timed
 
 from suspension import DUMITRIU2016_REFERENCE, MixElementLaw, run_rig
 from vehicle.element_rig import run_exudyn_rig
 
 P = DUMITRIU2016_REFERENCE
-
-
-def median_time(function, repeat):
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
 
 
 def main():
@@ -42,20 +32,20 @@ def main():
             s = kernel(constants, s, zi, ti)[-1]
 
     rows = []
-    dt = median_time(lambda: law.run(t, z), args.repeat)
+    dt, _ = timed(lambda: law.run(t, z), args.repeat)
     rows.append(("law.run (history helper)", f"{n / dt:,.0f} evaluations/s"))
-    dt = median_time(raw_kernel, args.repeat)
+    dt, _ = timed(raw_kernel, args.repeat)
     rows.append(("kernel, plain loop", f"{n / dt:,.0f} evaluations/s"))
     steps = 1000
     rig = run_rig(P, 0.01, 1.0, steps)
-    dt = median_time(lambda: run_rig(P, 0.01, 1.0, steps), args.repeat)
+    dt, _ = timed(lambda: run_rig(P, 0.01, 1.0, steps), args.repeat)
     rows.append((f"numpy rig, 10 mm 1 Hz, {steps} steps/cycle, {rig.cycles} cycles",
                  f"{dt * 1e3:.1f} ms, {rig.cycles * steps / dt:,.0f} steps/s"))
     for steps in (200, 1000):
         for symbolic in (False, True):
             ex = run_exudyn_rig(P, 0.01, 1.0, steps, symbolic=symbolic)
             simulated = ex.cycles * 1.0
-            dt = median_time(lambda s=steps, y=symbolic: run_exudyn_rig(
+            dt, _ = timed(lambda s=steps, y=symbolic: run_exudyn_rig(
                 P, 0.01, 1.0, s, symbolic=y), args.repeat)
             kind = "symbolic" if symbolic else "Python"
             rows.append((f"Exudyn rig ({kind} user function), 10 mm 1 Hz, "

@@ -12,32 +12,18 @@ outputs), RK45 at rtol 1e-3. Medians of N repeats; ratios from the same run.
 """
 
 import argparse
-import statistics
-import sys
-import time
-from pathlib import Path
 
 import numpy as np
+from scipy_peer import run_rk4, run_rk45
+from timing import timed
 
-sys.path.insert(0, str(Path(__file__).parent))
-from scipy_peer import run_rk4, run_rk45  # noqa: E402
-
-from vehicle.frequency_domain import acceleration_spectrum  # noqa: E402
-from vehicle.model import simulate  # noqa: E402
-from vehicle.parameters import REFERENCE_COACH  # noqa: E402
-from vehicle.secondary import SecondarySuspension  # noqa: E402
-from vehicle.track import synthesise  # noqa: E402
+from vehicle.frequency_domain import acceleration_spectrum
+from vehicle.model import simulate
+from vehicle.parameters import REFERENCE_COACH
+from vehicle.secondary import SecondarySuspension
+from vehicle.track import synthesise
 
 SPEED = 160 / 3.6
-
-
-def timed(function, repeat):
-    times, result = [], None
-    for _ in range(repeat):
-        start = time.perf_counter()
-        result = function()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times), result
 
 
 def main():

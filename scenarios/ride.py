@@ -204,9 +204,13 @@ def write_timeseries(path: Path, response) -> None:
     ``pandas.read_csv(path)`` or ``numpy.genfromtxt(path, delimiter=",",
     names=True)`` opens it in one line.
     """
+    _write_columns(path, response.columns())
+
+
+def _write_columns(path: Path, columns: dict) -> None:
+    """Equal-length columns as CSV, header from the keys, full precision."""
     import numpy as np
 
-    columns = response.columns()
     buffer = io.StringIO()
     np.savetxt(buffer, np.column_stack(list(columns.values())), delimiter=",",
                fmt="%.17g", header=",".join(columns), comments="")
@@ -219,12 +223,10 @@ def write_psd(path: Path, response, run_in: float) -> None:
     Columns "frequency [Hz]", "acceleration_centre [(m/s^2)^2/Hz]", ...,
     "bounce [m^2/Hz]", "pitch [rad^2/Hz]", "bending [m^2/Hz]".
     """
-    import numpy as np
-
     from vehicle.comfort import response_psd
 
     late = response.after(response.time[0] + run_in)
-    fs = 1.0 / float(np.median(np.diff(late.time)))
+    fs = late.sample_rate
     columns = {}
     for name, unit in (("acceleration_centre", "(m/s^2)^2/Hz"),
                        ("acceleration_front", "(m/s^2)^2/Hz"),
@@ -234,10 +236,7 @@ def write_psd(path: Path, response, run_in: float) -> None:
         f, g = response_psd(getattr(late, name), fs)
         columns.setdefault("frequency [Hz]", f)
         columns[f"{name} [{unit}]"] = g
-    buffer = io.StringIO()
-    np.savetxt(buffer, np.column_stack(list(columns.values())), delimiter=",",
-               fmt="%.17g", header=",".join(columns), comments="")
-    atomic_write_text(path, buffer.getvalue())
+    _write_columns(path, columns)
 
 
 def _base_dir(scenario: Scenario):

@@ -23,14 +23,10 @@ def _late(response, run_in):
     return response.after(response.time[0] + run_in)
 
 
-def _fs(response):
-    return 1.0 / float(np.median(np.diff(response.time)))
-
-
 def ride_figures(out: Path, response, metrics, run_in: float, fd=None) -> list[str]:
     """Accelerations, PSDs (Wb overlay), in-vehicle loops, modal responses."""
     late = _late(response, run_in)
-    fs = _fs(response)
+    fs = response.sample_rate
     names = []
 
     fig, axes = plt.subplots(3, 1, figsize=(10, 7), sharex=True)
@@ -145,7 +141,7 @@ def comparison_figures(out: Path, responses: dict, run_in: float) -> list[str]:
             if point.speed != speed:
                 continue
             late = _late(response, run_in)
-            fs = _fs(response)
+            fs = response.sample_rate
             color = _VARIANT_COLORS.get(point.variant, None)
             for col, field in enumerate(("acceleration_centre",
                                          "acceleration_front")):

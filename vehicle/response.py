@@ -79,6 +79,11 @@ class VehicleResponse:
     time_step: float
     variant: str
 
+    @property
+    def sample_rate(self) -> float:
+        """Output sampling rate, 1 / output interval [Hz]."""
+        return 1.0 / float(np.median(np.diff(self.time)))
+
     def columns(self) -> dict[str, np.ndarray]:
         """Every time series as a flat column, named "quantity [unit]"."""
         out = {}

@@ -129,8 +129,8 @@ def evaluate_ride(response: VehicleResponse, run_in: float = 5.0,
         If less than 5 s remain after the run-in, or the output rate is below
         200 Hz (Wb reaches 80 Hz).
     """
-    dt = float(np.median(np.diff(response.time)))
-    fs = 1.0 / dt
+    fs = response.sample_rate
+    dt = 1.0 / fs
     if fs < 200 - 1e-6:
         raise ValueError(
             f"the output rate {fs:g} Hz is too low for ride metrics; allowed: "
