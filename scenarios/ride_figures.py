@@ -151,6 +151,8 @@ def comparison_figures(out: Path, responses: dict, run_in: float) -> list[str]:
         for col, where in enumerate(("centre", "above front pivot")):
             ax = axes[row, col]
             ax.set_xlim(0, 20)
+            top = ax.get_ylim()[1]
+            ax.set_ylim(top * 1e-10, top)
             ax.set_title(f"{speed * 3.6:.0f} km/h, carbody {where}", fontsize=9)
             ax.set_xlabel("frequency [Hz]")
             ax.set_ylabel("PSD [(m/s$^2$)$^2$/Hz]")
