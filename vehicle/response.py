@@ -110,6 +110,20 @@ class VehicleResponse:
     track_model: str = "rigid"
     wheelset_positions: tuple | None = None
 
+    @classmethod
+    def concatenate(cls, parts) -> VehicleResponse:
+        """One response from consecutive segments of a run (in order)."""
+        parts = list(parts)
+        if not parts:
+            raise InputError("no segments to join")
+        changes = {}
+        for f in fields(cls):
+            value = getattr(parts[0], f.name)
+            changes[f.name] = (np.concatenate([getattr(p, f.name) for p in parts],
+                                              axis=-1)
+                               if isinstance(value, np.ndarray) else value)
+        return cls(**changes)
+
     @property
     def sample_rate(self) -> float:
         """Output sampling rate, 1 / output interval [Hz]."""

@@ -44,6 +44,7 @@ from ..track import TrackProfile
 from ..track.structure import RIGID, TrackModel
 from .connector import CommittedConnectors
 from .rail_input import (
+    StepTable,
     SymbolicRail,
     python_rail_functions,
     rail_force_table,
@@ -86,7 +87,8 @@ class CoachModel:
         self.connectors = CommittedConnectors(self.mbs,
                                               record_every=timing.record_every)
         self.element_objects: list[tuple[str, int]] = []
-        self.rail_inputs: list[SymbolicRail] = []
+        self.rail_inputs: list[StepTable] = []  # advanced by the post-step hook
+        self.step_tables: list[StepTable] = []  # loaded for every segment
         self.carbody_node: int | None = None
         self.bogie_nodes: list[int] = []
 
@@ -170,13 +172,17 @@ def build_coach(
     for bogie in range(len(BOGIES)):
         bogie_object = _add_bogie(model, bogie)
         if profile is not None:
-            rail_tables.append((bogie_object, _rail_table(model, bogie)))
+            rail_tables.append((bogie_object, _rail_rows(model, bogie)))
         _add_secondary(model, bogie)
     if rail_tables and model.symbolic:
-        model.rail_inputs.append(SymbolicRail(model.mbs, rail_tables,
-                                              timing.time_step, f"rail_{id(model)}"))
+        table = SymbolicRail(model.mbs, rail_tables, timing.time_step,
+                             f"rail_{id(model)}")
+        model.rail_inputs.append(table)
+        model.step_tables.append(table)
     elif rail_tables:
-        for bogie, (bogie_object, table) in enumerate(rail_tables):
+        for bogie, (bogie_object, rows) in enumerate(rail_tables):
+            table = StepTable(rows, timing.time_step, "", symbolic=False)
+            model.step_tables.append(table)
             for name, function in _python_rail(model, bogie, table).items():
                 model.mbs.SetObjectParameter(bogie_object, name, function)
     return model
@@ -212,14 +218,21 @@ def _bogie_axles(bogie: int) -> list[int]:
     return [2 * bogie, 2 * bogie + 1]
 
 
-def _rail_table(model: CoachModel, bogie: int):
-    """The bogie's generalised rail force at every step, shape (steps + 1, 2)."""
-    timing = model.timing
-    times = np.arange(timing.steps + 1) * timing.time_step
-    positions = track_positions(model.params.wheelset_positions, timing.speed,
-                                times)[:, _bogie_axles(bogie)]
-    return rail_force_table(bogie_matrices(model.params), model.profile, positions,
-                            timing.speed)
+def _rail_rows(model: CoachModel, bogie: int):
+    """``rows(first, last)``: the bogie's generalised rail force at those steps.
+
+    Shape (last - first + 1, 2); steps beyond the run repeat its last.
+    """
+    timing, part = model.timing, bogie_matrices(model.params)
+    axles = _bogie_axles(bogie)
+
+    def rows(first: int, last: int):
+        steps = np.minimum(np.arange(first, last + 1), timing.steps)
+        positions = track_positions(model.params.wheelset_positions, timing.speed,
+                                    steps * timing.time_step)[:, axles]
+        return rail_force_table(part, model.profile, positions, timing.speed)
+
+    return rows
 
 
 def _python_rail(model: CoachModel, bogie: int, table):
@@ -232,7 +245,7 @@ def _python_rail(model: CoachModel, bogie: int, table):
         positions = track_positions(params.wheelset_positions, speed, t)[:, axles]
         return rail_force_table(part, profile, positions, speed)[0]
 
-    return python_rail_functions(table, model.timing.time_step, at)
+    return python_rail_functions(table, at)
 
 
 def _add_secondary(model: CoachModel, bogie: int) -> None:

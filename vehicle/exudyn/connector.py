@@ -38,7 +38,8 @@ from exudyn.itemInterface import CoordinateSpringDamper
 
 from ...errors import InputError
 
-__all__ = ["CommittedConnectors", "ConnectorRecord", "SYMBOLIC_MATH"]
+__all__ = ["CommittedConnectors", "ConnectorRecord", "SYMBOLIC_MATH",
+           "coordinate_indices"]
 
 _esym = exu.symbolic
 
@@ -261,15 +262,22 @@ class CommittedConnectors:
         coordinates = self.mbs.systemData.GetODE2Coordinates
         indices = []  # filled at the first call, once the system is assembled
 
+        last = [-np.inf]  # time of the last commit
+
         def post_step(mbs, t):
-            self._accepted += 1
+            if t <= last[0]:  # a solve continuing a run calls it again at its start
+                return True if chain is None else chain(mbs, t)
+            last[0] = t
+            # the first call commits the start (step 0); the output times are
+            # the steps whose index is a multiple of record_every
             record = self.record_every and self._accepted % self.record_every == 0
+            self._accepted += 1
             q = coordinates().tolist()
             if not indices:
                 ground = len(q)  # index of the appended zero
                 indices.extend(
                     tuple(ground if i is None else i for i in
-                          self._coordinate_indices(b.reader)) for b in branches)
+                          coordinate_indices(self.mbs, b.reader)) for b in branches)
             q.append(0.0)
             for branch, (i0, i1) in zip(branches, indices, strict=True):
                 z = q[i1] - q[i0]
@@ -283,21 +291,6 @@ class CommittedConnectors:
 
         self.mbs.SetPostStepUserFunction(post_step)
 
-    def _coordinate_indices(self, object_number: int):
-        """Global ODE2 indices of a connector's two coordinate markers.
-
-        None for a marker on a node without ODE2 coordinates (ground).
-        """
-        out = []
-        for marker in self.mbs.GetObject(object_number)["markerNumbers"]:
-            data = self.mbs.GetMarker(marker)
-            node = data["nodeNumber"]
-            if self.mbs.GetNode(node)["nodeType"] == "PointGround":
-                out.append(None)
-            else:
-                out.append(self.mbs.GetNodeODE2Index(node) + data["coordinate"])
-        return tuple(out)
-
     @property
     def names(self) -> list[str]:
         """Names of the connectors, in the order they were added."""
@@ -307,8 +300,13 @@ class CommittedConnectors:
         """Committed state tuple of the named element (see the law's state)."""
         return self._element(name).branch.state
 
+    def clear_records(self) -> None:
+        """Forget the recorded history (a segmented run keeps one segment's)."""
+        for branch in self._branches.values():
+            branch.rows.clear()
+
     def record(self, name: str) -> ConnectorRecord:
-        """Committed history of the named element."""
+        """Committed history of the named element (since the last clear)."""
         element = self._element(name)
         branch = element.branch
         component_names = getattr(branch.law, "component_names", ())
@@ -328,3 +326,19 @@ class CommittedConnectors:
         raise KeyError(
             f"no hysteretic connector named {name!r}; known: {', '.join(self.names)}"
         )
+
+
+def coordinate_indices(mbs, object_number: int) -> tuple:
+    """Global ODE2 indices of a connector's two coordinate markers.
+
+    None for a marker on a node without ODE2 coordinates (ground).
+    """
+    out = []
+    for marker in mbs.GetObject(object_number)["markerNumbers"]:
+        data = mbs.GetMarker(marker)
+        node = data["nodeNumber"]
+        if mbs.GetNode(node)["nodeType"] == "PointGround":
+            out.append(None)
+        else:
+            out.append(mbs.GetNodeODE2Index(node) + data["coordinate"])
+    return tuple(out)

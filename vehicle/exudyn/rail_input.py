@@ -3,8 +3,8 @@
 The wheelsets are massless and follow the rail, so the rail heights and
 velocities under a bogie's two wheelsets enter its equations as a
 generalised force, B_k r(t) + B_c r'(t) (:class:`.BogieMatrices`). It depends on
-time only and is precomputed for every step (:func:`rail_force_table`); two ways
-read it during the solve:
+time only and is precomputed for every step of the segment being solved
+(:func:`rail_force_table`, :class:`StepTable`); two ways read it during the solve:
 
 - :class:`SymbolicRail` (default): symbolic user functions evaluated in C++
   read a named vector that the post-step hook refreshes, so no Python runs
@@ -65,22 +65,22 @@ def rail_force_table(bogie, profile, positions, speed: float) -> np.ndarray:
             + (speed * profile.slope(positions)) @ bogie.input_damping.T)
 
 
-def python_rail_functions(table, time_step: float, fallback):
+def python_rail_functions(table: StepTable, fallback):
     """Force and (zero) Jacobian Python user functions of a bogie's rail input.
 
     The force depends on time only; it reads the precomputed generalised
-    forces ``table`` (one row per step) at the step times and calls
-    ``fallback(t)`` for the force elsewhere. The zero Jacobian spares Exudyn
-    a numerical differentiation of a function that does not depend on the
-    coordinates.
+    forces of ``table`` (the rows of the current segment, one per step) at
+    the step times and calls ``fallback(t)`` for the force elsewhere. The
+    zero Jacobian spares Exudyn a numerical differentiation of a function
+    that does not depend on the coordinates.
     """
-    last = table.shape[0] - 1
+    time_step = table.time_step
     zero_jacobian = np.zeros((2, 2))
 
     def force(mbs, t, item_number, q, q_t):
         n = int(round(t / time_step))
-        if n <= last and abs(t - n * time_step) <= 1e-7 * time_step:
-            return table[n]
+        if abs(t - n * time_step) <= 1e-7 * time_step and table.holds(n):
+            return table.row(n)
         return fallback(t)
 
     def jacobian(mbs, t, item_number, q, q_t, f_ode2, f_ode2_t):
@@ -90,64 +90,89 @@ def python_rail_functions(table, time_step: float, fallback):
 
 
 class StepTable:
-    """Per-step input values in one named symbolic vector.
+    """Per-step input values of the current segment of a run.
 
-    The post-step hook after step n loads the values of step n + 1 (Exudyn
-    calls it once before the first step), so symbolic user functions read
-    the input of the step being solved and no Python runs inside the Newton
-    iterations. This needs fixed steps: the solver's adaptive step reduction
-    is switched off, and a failing step stops the run with an error instead
-    of silently using the wrong input.
+    A run is solved in segments (:func:`~.simulation.simulate_segments`);
+    ``rows(first, last)`` computes the input of steps ``first`` to ``last``
+    and :meth:`load` keeps only the current segment's, so the memory is
+    bounded by the segment, not the run. With ``symbolic=True`` the values
+    live in one named symbolic vector: the post-step hook after step n loads
+    the values of step n + 1 (Exudyn calls it once before the first step of
+    every solve), so symbolic user functions read the input of the step
+    being solved and no Python runs inside the Newton iterations. This needs
+    fixed steps: the solver's adaptive step reduction is switched off, and a
+    failing step stops the run with an error instead of silently using the
+    wrong input.
 
     Parameters
     ----------
-    rows : numpy.ndarray
-        One row per step, steps + 1 rows; at most 7 columns (Exudyn's named
-        symbolic vectors crash beyond 7 entries).
+    rows : callable
+        ``rows(first, last)`` -> array of shape (last - first + 1, columns);
+        at most 7 columns with ``symbolic`` (Exudyn's named symbolic vectors
+        crash beyond 7 entries).
     time_step : float
         The fixed step [s].
     tag : str
         Name of the symbolic vector, unique in the process.
+    symbolic : bool
+        Keep the values of the step being solved in a symbolic vector.
     """
 
-    def __init__(self, rows, time_step: float, tag: str) -> None:
-        if rows.shape[1] > 7:  # pragma: no cover - a programming error
-            raise ValueError("a step table holds at most 7 values per step")
-        # rows as Python lists: SetVector takes them without conversion
-        self.rows = np.asarray(rows, dtype=float).tolist()
-        self.last = len(self.rows) - 1
+    def __init__(self, rows, time_step: float, tag: str, symbolic: bool = True) -> None:
+        self.compute = rows
         self.time_step = time_step
-        self.vector = exu.symbolic.Vector(tag, self.rows[0])
+        self.first = 0
+        self.rows: list[list[float]] = []
+        self.load(0, 0)
+        if symbolic and len(self.rows[0]) > 7:  # pragma: no cover - a bug
+            raise ValueError("a step table holds at most 7 values per step")
+        self.vector = exu.symbolic.Vector(tag, self.rows[0]) if symbolic else None
+
+    def load(self, first: int, last: int) -> None:
+        """Compute and keep the rows of steps ``first`` to ``last``."""
+        # rows as Python lists: SetVector takes them without conversion
+        self.rows = np.asarray(self.compute(first, last), dtype=float).tolist()
+        self.first = first
+
+    def holds(self, n: int) -> bool:
+        """Whether step ``n`` is in the loaded segment."""
+        return 0 <= n - self.first < len(self.rows)
+
+    def row(self, n: int) -> list[float]:
+        """The values of step ``n``, the last loaded row beyond the segment."""
+        return self.rows[min(max(n - self.first, 0), len(self.rows) - 1)]
 
     def advance(self, t: float) -> None:
         """Load the input of the step after the one ending at ``t`` [s]."""
-        n = int(t / self.time_step + 1.5)
-        self.vector.SetVector(self.rows[n if n < self.last else self.last])
+        self.vector.SetVector(self.row(int(t / self.time_step + 1.5)))
 
 
 class SymbolicRail(StepTable):
     """The bogies' rail input as symbolic user functions reading a step table.
 
     One named vector holds the generalised rail forces of every bogie (see
-    :class:`StepTable`).
+    :class:`StepTable`); ``tables`` pairs each bogie's object with its rows
+    function.
     """
 
     def __init__(self, mbs, tables, time_step, tag):
-        super().__init__(np.hstack([table for _, table in tables]), time_step, tag)
+        super().__init__(lambda first, last: np.hstack(
+            [rows(first, last) for _, rows in tables]), time_step, tag)
         self.functions = []
         vector = self.vector
+        width = len(self.rows[0]) // len(tables)
 
         def reader(columns):
             def force(mbs, t, itemNumber, q, q_t):
                 return [vector[i] for i in columns]
             return force
 
-        for k, (object_number, table) in enumerate(tables):
-            columns = range(k * table.shape[1], (k + 1) * table.shape[1])
+        for k, (object_number, _) in enumerate(tables):
+            columns = range(k * width, (k + 1) * width)
             function = CreateSymbolicUserFunction(mbs, reader(columns),
                                                   "forceUserFunction", object_number)
             mbs.SetObjectParameter(object_number, "forceUserFunction", function)
-            zero = np.zeros((table.shape[1], table.shape[1]))
+            zero = np.zeros((width, width))
 
             def jacobian(mbs, t, item_number, q, q_t, f_ode2, f_ode2_t, zero=zero):
                 return zero

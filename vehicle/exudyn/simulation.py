@@ -1,23 +1,24 @@
 """Running the coach in Exudyn: sensors, hooks, the solve, the response.
 
-:func:`simulate` builds the coach (:func:`~.coach.build_coach`), adds the
-sensors, installs the post-step hook (the element commit, the rail input of
-the next step, progress), solves with generalized-alpha at a fixed step and
-reads the response out as a :class:`~railride.vehicle.response.VehicleResponse`.
+:func:`simulate_segments` builds the coach (:func:`~.coach.build_coach`),
+installs the post-step hook (the element commit, the rail input of the next
+step, the outputs, progress), solves with generalized-alpha at a fixed step,
+segment by segment, and reads each segment's response out as a
+:class:`~railride.vehicle.response.VehicleResponse`; :func:`simulate` joins
+them.
 :func:`exudyn_modes` is Exudyn's own eigenvalue analysis of the linearised
 coach.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 
-import exudyn as exu
 import numpy as np
-from exudyn.itemInterface import SensorNode, SensorObject
 
 from ... import interrupts
 from ...errors import SimulationError
+from ...units import Allowed, checked_value
 from ..linear.carbody import carbody_matrices
 from ..linear.equations import (
     COORDINATES,
@@ -32,12 +33,11 @@ from ..secondary import SecondarySuspension, as_secondary
 from ..track import TrackProfile
 from ..track.structure import RIGID, TrackModel
 from .coach import CoachModel, build_coach
-from .solver import NEWTON_TOLERANCE, release, solve, solver_settings
+from .connector import coordinate_indices
+from .solver import NEWTON_TOLERANCE, SegmentedSolve, release, solver_settings
 from .wheels import wheel_irregularity, wheel_outputs
 
-__all__ = ["simulate", "exudyn_modes"]
-
-_OUT = exu.OutputVariableType
+__all__ = ["simulate", "simulate_segments", "exudyn_modes"]
 
 
 def simulate(
@@ -54,6 +54,7 @@ def simulate(
     user_functions: str = "symbolic",
     track: TrackModel = RIGID,
     wheel_defects=(),
+    segment=None,
 ) -> VehicleResponse:
     """Run the coach over a profile in Exudyn and return its response.
 
@@ -88,6 +89,9 @@ def simulate(
         The track model (default rigid: massless wheelsets on the rail).
     wheel_defects : sequence
         Wheel defects (e.g. a wheel flat) on the flexible tracks.
+    segment : float or str, optional
+        Solve in segments of this simulated time [s] (see
+        :func:`simulate_segments`); default one segment.
 
     Returns
     -------
@@ -101,61 +105,118 @@ def simulate(
     SimulationError
         If the solver fails; the message names the run and what to try.
     """
+    return VehicleResponse.concatenate(list(simulate_segments(
+        params, secondary, profile, speed, duration, time_step, output_step,
+        spectral_radius, newton, progress, user_functions, track, wheel_defects,
+        segment)))
+
+
+def simulate_segments(
+    params: CoachParameters,
+    secondary: SecondarySuspension | str,
+    profile: TrackProfile,
+    speed,
+    duration,
+    time_step=1e-3,
+    output_step=None,
+    spectral_radius: float = 0.9,
+    newton: str = "modified",
+    progress: Callable[[float], None] | None = None,
+    user_functions: str = "symbolic",
+    track: TrackModel = RIGID,
+    wheel_defects=(),
+    segment=None,
+) -> Iterator[VehicleResponse]:
+    """Run the coach segment by segment, yielding each segment's response.
+
+    One solver carries the run across the segments
+    (:class:`~.solver.SegmentedSolve`): every segment continues from the
+    exact state of the previous one, the element states included, and the
+    memory is bounded by the segment (the rail input, the outputs and the
+    element records are kept for one segment only). The segments joined
+    (:meth:`VehicleResponse.concatenate`) are the run :func:`simulate`
+    returns; they agree with a run in one segment within the Newton
+    tolerance (to round-off with ``newton="full"``; tested).
+
+    Parameters are those of :func:`simulate`; ``segment`` is the simulated
+    time of a segment, > 0 [s] (the last one may be shorter), default the
+    whole run. The first segment's response starts at t = 0, every later
+    one at the first output time after the previous one's end; a segment
+    without an output time (shorter than ``output_step``) yields nothing.
+
+    Yields
+    ------
+    VehicleResponse
+        One per segment, in order.
+    """
     model = build_coach(params, secondary, profile, speed, time_step, duration,
                         output_step, user_functions, track, wheel_defects)
+    timing = model.timing
+    per_segment = timing.steps if segment is None else max(int(round(checked_value(
+        "segment", segment, Allowed("s"), "run") / timing.time_step)), 1)
     settings = solver_settings(
-        model.timing.steps, model.timing.duration, spectral_radius, newton,
-        sensor_period=model.timing.output_step, relative_tolerance=NEWTON_TOLERANCE,
+        timing.steps, timing.duration, spectral_radius, newton,
+        relative_tolerance=NEWTON_TOLERANCE,
         # the per-step input tables assume fixed steps
         adaptive_step=not (model.rail_inputs or model.contacts))
     try:
-        sensors = _add_sensors(model)
-        _install_hooks(model, progress)
+        recorder = _Recorder(model.mbs, timing)
+        _install_hooks(model, progress, recorder)
         model.mbs.Assemble()
-        failed_at = solve(model.mbs, settings)
-        if failed_at is not None:
-            timing = model.timing
-            raise SimulationError(
-                f"the Exudyn solver failed for the {model.secondary.variant} coach "
-                f"at {timing.speed * 3.6:g} km/h, t = {failed_at:g} s of "
-                f"{timing.duration:g} s (track position {timing.speed * failed_at:.1f}"
-                f" m), time_step {timing.time_step:g} s; try a smaller time_step, and "
-                "check the coach parameters for values far from a real vehicle")
-        return _collect(model, sensors)
+        with SegmentedSolve(model.mbs, settings) as solver:
+            for first in range(0, timing.steps, per_segment):
+                last = min(first + per_segment, timing.steps)
+                for table in model.step_tables:
+                    table.load(first, last + 1)
+                failed_at = solver.advance(last * timing.time_step)
+                if failed_at is not None:
+                    raise SimulationError(
+                        f"the Exudyn solver failed for the {model.secondary.variant} "
+                        f"coach at {timing.speed * 3.6:g} km/h, t = {failed_at:g} s of "
+                        f"{timing.duration:g} s (track position "
+                        f"{timing.speed * failed_at:.1f} m), time_step "
+                        f"{timing.time_step:g} s; try a smaller time_step, and check "
+                        "the coach parameters for values far from a real vehicle")
+                if recorder.rows:  # a segment shorter than output_step may have none
+                    yield _collect(model, recorder)
     finally:
         release(model.system)
 
 
-def _add_sensors(model: CoachModel) -> dict[str, int]:
-    """Internal sensors of the carbody, bogies and linear elements."""
-    mbs = model.mbs
+class _Recorder:
+    """The system's coordinates at the output times of the current segment.
 
-    def node_sensor(node, variable):
-        return mbs.AddSensor(SensorNode(nodeNumber=node, outputVariableType=variable,
-                                        storeInternal=True, writeToFile=False))
+    Read in the post-step hook at every step whose index is a multiple of
+    the output interval (Exudyn's sensors would keep the whole run); taken
+    and cleared once per segment.
+    """
 
-    sensors = {"carbody": node_sensor(model.carbody_node, _OUT.Coordinates),
-               "carbody_tt": node_sensor(model.carbody_node, _OUT.Coordinates_tt)}
-    for i, node in enumerate(model.bogie_nodes):
-        sensors[f"bogie{i}"] = node_sensor(node, _OUT.Coordinates)
-        sensors[f"bogie{i}_t"] = node_sensor(node, _OUT.Coordinates_t)
-    for j, node in enumerate(model.wheelset_nodes):
-        sensors[f"wheelset{j}"] = node_sensor(node, _OUT.Coordinates)
-        sensors[f"wheelset{j}_t"] = node_sensor(node, _OUT.Coordinates_t)
-    for j, node in enumerate(model.track_nodes):
-        sensors[f"track{j}"] = node_sensor(node, _OUT.Coordinates)
-    if model.secondary.is_linear:
-        for name, number in model.element_objects:
-            for kind, variable in (("z", _OUT.Displacement), ("f", _OUT.Force)):
-                sensors[f"{name}:{kind}"] = mbs.AddSensor(SensorObject(
-                    objectNumber=number, outputVariableType=variable,
-                    storeInternal=True, writeToFile=False))
-    return sensors
+    def __init__(self, mbs, timing) -> None:
+        data = mbs.systemData
+        self.read = (data.GetODE2Coordinates, data.GetODE2Coordinates_t,
+                     data.GetODE2Coordinates_tt)
+        self.time_step = timing.time_step
+        self.every = timing.record_every
+        self.last = -1
+        self.rows: list[tuple] = []
+
+    def __call__(self, t: float) -> None:
+        n = int(round(t / self.time_step))
+        if n % self.every == 0 and n > self.last:
+            self.last = n
+            self.rows.append((t, *(read() for read in self.read)))
+
+    def take(self):
+        """(times, q, q_t, q_tt) since the last take, each (n, ...) arrays."""
+        time = np.array([row[0] for row in self.rows])
+        q, v, a = (np.array([row[k] for row in self.rows]) for k in (1, 2, 3))
+        self.rows = []
+        return time, q, v, a
 
 
-def _install_hooks(model: CoachModel, progress) -> None:
-    """One post-step function: commit, rail input, progress, Ctrl-C."""
-    hooks = [rail.advance for rail in model.rail_inputs]
+def _install_hooks(model: CoachModel, progress, recorder) -> None:
+    """One post-step function: commit, rail input, outputs, progress, Ctrl-C."""
+    hooks = [rail.advance for rail in model.rail_inputs] + [recorder]
     if progress is not None:
         every = max(model.timing.steps // 100, 1)
         duration = model.timing.duration
@@ -176,29 +237,38 @@ def _install_hooks(model: CoachModel, progress) -> None:
     model.connectors.install(chain=chain)
 
 
-def _sensor(mbs, number):
-    data = np.asarray(mbs.GetSensorStoredData(number))
-    return data[:, 0], data[:, 1:]
-
-
-def _collect(model: CoachModel, sensors) -> VehicleResponse:
+def _collect(model: CoachModel, recorder: _Recorder) -> VehicleResponse:
+    """The response of the segment just solved, from the recorded coordinates."""
     mbs = model.mbs
-    time, carbody = _sensor(mbs, sensors["carbody"])
-    _, carbody_tt = _sensor(mbs, sensors["carbody_tt"])
-    bogies = [_sensor(mbs, sensors[f"bogie{i}"])[1] for i in range(2)]
+    time, q, v, a = recorder.take()
+
+    def node(values, number, size):
+        first = mbs.GetNodeODE2Index(number)
+        return values[:, first:first + size]
+
+    carbody = node(q, model.carbody_node, 3)
+    carbody_tt = node(a, model.carbody_node, 3)
+    bogies = [node(q, n, 2) for n in model.bogie_nodes]
     modal = np.linalg.solve(carbody_matrices(model.params).transform, carbody.T).T
     names = [name for name, _ in model.element_objects]
     if model.secondary.is_linear:
-        z = np.array([_sensor(mbs, sensors[f"{n}:z"])[1][:, 0] for n in names])
-        f = np.array([_sensor(mbs, sensors[f"{n}:f"])[1][:, 0] for n in names])
+        k_el, c_el = model.secondary.kelvin_voigt(model.params)
+        pairs = [coordinate_indices(mbs, number) for _, number in model.element_objects]
+        z = np.array([q[:, i1] - q[:, i0] for i0, i1 in pairs])
+        f = k_el * z + c_el * np.array([v[:, i1] - v[:, i0] for i0, i1 in pairs])
     else:
         records = [model.connectors.record(n) for n in names]
         z = np.array([_on_times(r.time, r.z, time) for r in records])
         f = np.array([_on_times(r.time, r.force, time) for r in records])
-    wheels = _wheel_sensors(mbs, sensors, model)
+        model.connectors.clear_records()
+    wheels = ()
+    if model.wheelset_nodes:
+        wheels = (np.array([node(q, n, 1)[:, 0] for n in model.wheelset_nodes]),
+                  np.array([node(v, n, 1)[:, 0] for n in model.wheelset_nodes]),
+                  np.array([node(q, n, 1)[:, 0] for n in model.track_nodes])
+                  if model.track_nodes else None)
     outputs = wheel_outputs(model, time, bogies,
-                            [_sensor(mbs, sensors[f"bogie{i}_t"])[1] for i in range(2)],
-                            *wheels)
+                            [node(v, n, 2) for n in model.bogie_nodes], *wheels)
     return VehicleResponse(
         time=time,
         acceleration_centre=carbody_tt[:, 2],
@@ -220,19 +290,6 @@ def _collect(model: CoachModel, sensors) -> VehicleResponse:
         wheelset_positions=tuple(model.params.wheelset_positions),
         **outputs,
     )
-
-
-def _wheel_sensors(mbs, sensors, model):
-    """Wheelset displacements and rates and rail displacements, (4, n) each."""
-    if not model.wheelset_nodes:
-        return ()
-    wheels = np.array([_sensor(mbs, sensors[f"wheelset{j}"])[1][:, 0]
-                       for j in range(4)])
-    rates = np.array([_sensor(mbs, sensors[f"wheelset{j}_t"])[1][:, 0]
-                      for j in range(4)])
-    rails = (np.array([_sensor(mbs, sensors[f"track{j}"])[1][:, 0]
-                       for j in range(4)]) if model.track_nodes else None)
-    return wheels, rates, rails
 
 
 def _on_times(t_record, values, t_out):

@@ -12,7 +12,8 @@ import exudyn as exu
 from ... import interrupts
 from ...errors import InputError
 
-__all__ = ["NEWTON_TOLERANCE", "solver_settings", "solve", "release"]
+__all__ = ["NEWTON_TOLERANCE", "solver_settings", "solve", "SegmentedSolve",
+           "release"]
 
 #: Relative Newton tolerance of the coach runs. Exudyn's default is 1e-8;
 #: 1e-6 is 9 % faster at 4 ms and leaves the acceleration rms unchanged to
@@ -88,20 +89,78 @@ def solve(mbs, settings) -> float | None:
     KeyboardInterrupt
         If Ctrl-C stopped the solver.
     """
-    previous = exu.config.suppressWarnings
-    exu.config.suppressWarnings = True
-    exu.SetWriteToConsole(False)
-    try:
-        with interrupts.solving():
-            try:
-                ok = mbs.SolveDynamic(
-                    settings, solverType=exu.DynamicSolverType.GeneralizedAlpha)
-            except RuntimeError:  # exudyn.ExudynError: "SolveDynamic terminated"
-                ok = False
-    finally:
-        exu.SetWriteToConsole(True)
-        exu.config.suppressWarnings = previous
+    with _Quiet(), interrupts.solving():
+        try:
+            ok = mbs.SolveDynamic(
+                settings, solverType=exu.DynamicSolverType.GeneralizedAlpha)
+        except RuntimeError:  # exudyn.ExudynError: "SolveDynamic terminated"
+            ok = False
     return None if ok else float(mbs.systemData.GetTime())
+
+
+class SegmentedSolve:
+    """One generalized-alpha solve advanced segment by segment.
+
+    The solver is initialised once for the whole run and
+    :meth:`advance` solves up to a segment's end time, so every segment
+    continues from the exact state of the previous one: coordinates,
+    velocities, the integrator's algorithmic accelerations and the
+    hysteretic elements' committed states (which live in the post-step hook,
+    :mod:`.connector`). The one difference from a single solve is that the
+    modified Newton method recomputes its Jacobian at the start of every
+    segment, so a step there converges to the same solution by other
+    iterates: the results agree within the Newton tolerance, not to the bit
+    (with ``newton="full"`` to round-off). Exudyn calls the post-step
+    function once more at the start of every segment; the hooks ignore a
+    time they have seen.
+
+    Use as a context manager; :meth:`advance` has :func:`solve`'s return
+    value, warnings silenced and Ctrl-C handling.
+    """
+
+    def __init__(self, mbs, settings) -> None:
+        self.mbs = mbs
+        self.settings = settings
+        self.solver = exu.MainSolverImplicitSecondOrder()
+        self._open = False
+
+    def __enter__(self) -> SegmentedSolve:
+        with _Quiet():
+            self.solver.InitializeSolver(self.mbs, self.settings)
+        self._open = True
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self._open:
+            with _Quiet():
+                self.solver.FinalizeSolver(self.mbs, self.settings)
+            self._open = False
+
+    def advance(self, end_time: float) -> float | None:
+        """Solve on to ``end_time`` [s]; None, or the time the solver failed at."""
+        it = self.solver.it
+        it.endTime = float(end_time)
+        with _Quiet(), interrupts.solving():
+            try:
+                ok = self.solver.SolveSteps(self.mbs, self.settings)
+            except RuntimeError:
+                ok = False
+        it.startTime = it.currentTime
+        return None if ok else float(self.mbs.systemData.GetTime())
+
+
+
+class _Quiet:
+    """Exudyn's warnings and console output off for a call (see :func:`solve`)."""
+
+    def __enter__(self):
+        self.previous = exu.config.suppressWarnings
+        exu.config.suppressWarnings = True
+        exu.SetWriteToConsole(False)
+
+    def __exit__(self, *exc):
+        exu.SetWriteToConsole(True)
+        exu.config.suppressWarnings = self.previous
 
 
 def release(system) -> None:

@@ -77,14 +77,20 @@ def add_contacts(model) -> None:
     """One Hertzian contact per wheelset, wheelset (marker 0) to rail (1)."""
     mbs = model.mbs
     timing = model.timing
-    times = np.arange(timing.steps + 1) * timing.time_step
-    table = wheel_irregularity(model, times) if model.profile is not None else \
-        np.zeros((timing.steps + 1, 4))
+
+    def rows(first: int, last: int):
+        steps = np.minimum(np.arange(first, last + 1), timing.steps)
+        if model.profile is None:
+            return np.zeros((steps.size, 4))
+        return wheel_irregularity(model, steps * timing.time_step)
+
     ground = None
     if not model.track_nodes:
         ground = mbs.AddMarker(MarkerNodeCoordinate(
             nodeNumber=mbs.AddNode(NodePointGround()), coordinate=0))
-    step_table = StepTable(table, timing.time_step, f"wheels_{id(model)}")
+    step_table = StepTable(rows, timing.time_step, f"wheels_{id(model)}",
+                           symbolic=model.symbolic)
+    model.step_tables.append(step_table)
     if model.symbolic:
         model.rail_inputs.append(step_table)
     for j, contact in enumerate(model.contacts):
@@ -98,7 +104,7 @@ def add_contacts(model) -> None:
         if model.symbolic:
             _symbolic_contact(model, number, contact.constants, step_table.vector, j)
         else:
-            _python_contact(model, number, contact.constants, table, j)
+            _python_contact(model, number, contact.constants, step_table, j)
 
 
 def _symbolic_contact(model, number, constants, vector, j) -> None:
@@ -113,12 +119,11 @@ def _symbolic_contact(model, number, constants, vector, j) -> None:
 
 
 def _python_contact(model, number, constants, table, j) -> None:
-    time_step, last = model.timing.time_step, table.shape[0] - 1
-    column = table[:, j].tolist()
+    time_step = table.time_step
 
     def spring_force(mbs, t, item_number, displacement, velocity, *unused):
-        n = min(int(round(t / time_step)), last)
-        return contact_kernel(constants, displacement, column[n], FLOAT)
+        return contact_kernel(constants, displacement,
+                              table.row(int(round(t / time_step)))[j], FLOAT)
 
     model.mbs.SetObjectParameter(number, "springForceUserFunction", spring_force)
 
