@@ -9,8 +9,9 @@ H(s) = H_h H_l H_t H_s: band limiting high pass (f1, Q1) and low pass
     H_t = (1 + s/w3) / (1 + s/(Q4 w4) + s^2/w4^2)
     H_s = K (1 + s/(Q5 w5) + s^2/w5^2) / (1 + s/(Q6 w6) + s^2/w6^2) (w5/w6)^2
 
-Weightings are applied in the frequency domain, which is the causal filter's
-steady-state response (magnitude and phase) at any sampling rate, and never
+Weightings are applied as H sampled in the frequency domain, which is the
+causal filter's steady-state response (magnitude and phase) at any sampling
+rate, turned into one fixed linear filter (:meth:`Weighting.taps`), and never
 forward-backward (that would square the magnitude). A bilinear-transformed
 digital filter distorts the top of the band at the sampling rates of a run
 (250-500 Hz), so none is used.
@@ -28,6 +29,7 @@ References
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -35,7 +37,7 @@ import numpy as np
 
 from ...errors import InputError, lookup
 
-__all__ = ["Weighting", "WEIGHTINGS", "weighting", "iso8041_tolerance"]
+__all__ = ["Weighting", "WEIGHTINGS", "HALF_SPAN", "weighting", "iso8041_tolerance"]
 
 
 @dataclass(frozen=True)
@@ -92,12 +94,31 @@ class Weighting:
         """|H| at frequencies f [Hz]: the design-goal values [-]."""
         return np.abs(self.response(frequency))
 
-    def apply(self, signal, sample_rate: float) -> np.ndarray:
-        """Weight a sampled signal in the frequency domain.
+    def taps(self, sample_rate: float) -> np.ndarray:
+        """The weighting as a linear filter of 2 L taps, lags -L to L - 1.
 
-        The signal is zero-padded to at least twice its length (no wrap-around)
-        and multiplied by H at every FFT bin: the response of the causal
-        filter started from rest.
+        The inverse FFT of H at the bins of a record of 2 L samples, L the
+        power of two at or above :data:`HALF_SPAN` x ``sample_rate``: the
+        impulse response of the causal filter sampled over +-32 s (its
+        slowest part, the 0.4 Hz band limit, decays to 1e-15 within 20 s).
+        The taps before lag 0 are the ringing of H cut off at the Nyquist
+        frequency. Every weighted signal in railride is this filter's output
+        (:meth:`apply`, :class:`~railride.vehicle.ride.streaming.FilterStream`),
+        so a record weighted in one piece and in streamed blocks agree to
+        round-off.
+
+        Returns
+        -------
+        numpy.ndarray
+            Taps h[j] for lags j - L, j = 0 ... 2 L - 1 [-].
+        """
+        return _taps(self, float(sample_rate))
+
+    def apply(self, signal, sample_rate: float) -> np.ndarray:
+        """Weight a sampled signal: :meth:`taps` convolved with it.
+
+        The filter starts from rest (zero signal before the record) and sees
+        zero after it.
 
         Parameters
         ----------
@@ -111,15 +132,30 @@ class Weighting:
         numpy.ndarray
             The weighted signal, same length and unit.
         """
+        from scipy.signal import fftconvolve
+
         x = np.asarray(signal, dtype=float)
         if not (math.isfinite(sample_rate) and sample_rate > 0):
             raise InputError(f"sample_rate={sample_rate!r} Hz; allowed: > 0 Hz")
         if x.ndim != 1 or x.size < 2:
             raise InputError("signal must be a 1-D array of at least 2 samples")
-        n = 1 << int(math.ceil(math.log2(2 * x.size)))
-        spectrum = np.fft.rfft(x, n)
-        f = np.fft.rfftfreq(n, 1.0 / sample_rate)
-        return np.fft.irfft(spectrum * self.response(f), n)[: x.size]
+        h = self.taps(sample_rate)
+        half = h.size // 2
+        return fftconvolve(x, h)[half:half + x.size]
+
+
+#: Half the time span of a weighting's taps [s] (see :meth:`Weighting.taps`).
+HALF_SPAN = 32.0
+
+
+@functools.lru_cache(maxsize=16)
+def _taps(weighting: Weighting, sample_rate: float) -> np.ndarray:
+    if not (math.isfinite(sample_rate) and sample_rate > 0):
+        raise InputError(f"sample_rate={sample_rate!r} Hz; allowed: > 0 Hz")
+    half = 1 << int(math.ceil(math.log2(HALF_SPAN * sample_rate)))
+    f = np.fft.rfftfreq(2 * half, 1.0 / sample_rate)
+    h = np.fft.irfft(weighting.response(f), 2 * half)
+    return np.roll(h, half)  # lags -half ... half - 1
 
 
 #: The weightings of ISO 8041 used here [1]_.
