@@ -110,10 +110,15 @@ KINDS: dict[str, Kind] = {k.name: k for k in (
          "interval, a report and a self-contained HTML dossier",
          _coach_sections(sweep=sections.SWEEP, zone=sections.ZONE),
          "sweep:run_sweep_scenario", "validation:check_grid"),
+    Kind("line",
+         "a whole line at bounded memory: the coach in segments over a "
+         "synthesised or measured line, time series streamed to HDF5, comfort "
+         "and carbody statistics per section against chainage, the hot spots",
+         _coach_sections(line=sections.LINE), "line:run_line", "line:check_line"),
 )}
 
 #: The kinds that run the coach (they share the coach sections and the grid).
-COACH_KINDS = ("ride", "comparison", "track-loading", "sweep", "test-zone")
+COACH_KINDS = ("ride", "comparison", "track-loading", "sweep", "test-zone", "line")
 
 
 def kind(name) -> Kind:

@@ -29,6 +29,7 @@ __all__ = [
     "FIT",
     "FIXED",
     "ZONE",
+    "LINE",
 ]
 
 #: [scenario]: every kind has it.
@@ -230,4 +231,34 @@ ZONE = {
     "confidence": Field(0.95, unit="", doc="level of the confidence intervals"),
     "bootstrap": Field(2000, kind=int, doc="bootstrap replicates over sections, 0 "
                        "to 20000"),
+}
+
+
+#: [line]: a whole line at bounded memory (kind ``line``).
+LINE = {
+    "section_length": Field(500.0, unit="m", doc="length of a rated section of "
+                            "track along the line"),
+    "segment": Field(60.0, unit="s", doc="simulated time solved, stored and rated "
+                     "at once (memory is bounded by it)"),
+    "hot_spots": Field(10, kind=int, doc="worst sections listed, 1 to 1000"),
+    "csv": Field(False, kind=bool, doc="also write the time series as CSV (large: "
+                 "about 0.6 kB per sample)"),
+    "stretch_length": Field(5000.0, unit="m", doc="synthesised line: length of a "
+                            "stretch of one track quality"),
+    "stretch_scales": Field([1.0], unit="", many=True, doc="synthesised line: "
+                            "factor on the level of each stretch, in turn along "
+                            "the line"),
+    "blend_length": Field(200.0, unit="m", doc="synthesised line: length over "
+                          "which one stretch passes into the next"),
+    "max_gap": Field(5.0, unit="m", doc="measured geometry: longest gap or run of "
+                     "missing heights interpolated over"),
+    "on_gap": Field("interpolate", kind=str, choices=("interpolate", "split"),
+                    doc="measured geometry: a gap up to max_gap is interpolated, "
+                    "or every gap splits the line into pieces run apart"),
+    "repeated": Field("average", kind=str, choices=("average", "error"),
+                      doc="measured geometry: samples at one chainage averaged, "
+                      "or refused"),
+    "backwards": Field("error", kind=str, choices=("error", "drop", "split"),
+                       doc="measured geometry: chainage going back refused, its "
+                       "samples dropped, or a new piece started"),
 }

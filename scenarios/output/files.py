@@ -235,7 +235,7 @@ def write_run_record(folder: Path, scenario: Scenario, references,
 
 @contextmanager
 def run_folder(scenario: Scenario, results: str | Path, run: str | None,
-               references):
+               references, keep_incomplete: bool = False):
     """Stage a run folder and move it into place when the block succeeds.
 
     Parameters
@@ -248,6 +248,11 @@ def run_folder(scenario: Scenario, results: str | Path, run: str | None,
         Run name; a UTC timestamp if None.
     references : iterable of str
         Keys of the references the run used (:mod:`railride.references`).
+    keep_incomplete : bool
+        If the block fails or is interrupted, keep what it wrote as
+        ``<run>.incomplete`` beside where the run would have been (a long
+        line's streamed time series, marked incomplete inside) instead of
+        removing it.
 
     Yields
     ------
@@ -275,7 +280,15 @@ def run_folder(scenario: Scenario, results: str | Path, run: str | None,
         )
         _chmod_folder(staging)
         write_run_record(staging, scenario, references)
-        yield staging
+        try:
+            yield staging
+        except BaseException:
+            if keep_incomplete and staging.exists():
+                kept = final.with_name(f"{run}.incomplete")
+                if not kept.exists():
+                    os.replace(staging, kept)
+                    print(f"kept the incomplete run in {kept}", file=sys.stderr)
+            raise
         os.replace(staging, final)
     except OSError as error:
         if isinstance(error, InputError):  # RunExistsError: one line already

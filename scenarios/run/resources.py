@@ -25,7 +25,7 @@ from pathlib import Path
 
 from ...errors import InputError
 
-__all__ = ["ResourceEstimate", "estimate_run", "check_resources",
+__all__ = ["ResourceEstimate", "estimate_run", "estimate_line", "check_resources",
            "profile_memory", "check_profile_memory", "estimate_element_study",
            "max_workers", "check_workers", "DEFAULT_MAX_MEMORY", "WORKERS_PER_CPU"]
 
@@ -86,6 +86,40 @@ def estimate_run(duration: float, time_step: float, output_step: float,
               + _PER_PROFILE_SAMPLE * profile_samples)
     return ResourceEstimate(int(memory),
                             int(_OUTPUT_PER_SAMPLE * samples if writes_series else 0))
+
+
+#: Bytes of ``timeseries.h5`` per output sample of a line run (about 40
+#: columns of float64, gzip-compressed with shuffle to about two thirds).
+_STORED_PER_SAMPLE = 240
+
+
+def estimate_line(duration: float, segment: float, time_step: float,
+                  output_step: float, profile_samples: float,
+                  csv: bool = False) -> ResourceEstimate:
+    """Estimate a line run's memory and output.
+
+    Memory is a run's for one segment of ``segment`` seconds (the line is
+    solved, stored and rated segment by segment) plus its profile; the
+    output is the HDF5 store of every sample (and the CSV if asked for).
+
+    Parameters
+    ----------
+    duration : float
+        Simulated time of the whole line [s].
+    segment : float
+        Simulated time of a segment [s].
+    time_step, output_step : float
+        Integration step and output interval [s].
+    profile_samples : float
+        Samples of the line's profile [-].
+    csv : bool
+        The time series are also written as CSV.
+    """
+    one = estimate_run(min(segment, duration), time_step, output_step, False,
+                       profile_samples)
+    samples = duration / output_step
+    per_sample = _STORED_PER_SAMPLE + (_OUTPUT_PER_SAMPLE if csv else 0)
+    return ResourceEstimate(one.memory, int(per_sample * samples))
 
 
 def profile_memory(samples: float) -> int:

@@ -36,7 +36,7 @@ from .comfort import CARBODY_LIMITS, _band_pass_sos, comfort_scale
 from .weighting import WEIGHTINGS
 
 __all__ = ["SosStream", "FilterStream", "StreamedRide", "SectionRecord",
-           "exact_percentiles", "PERCENTILES"]
+           "line_totals", "exact_percentiles", "PERCENTILES"]
 
 #: The percentiles of the band-passed acceleration whose larger magnitude is
 #: EN 14363's maximum [%].
@@ -367,46 +367,74 @@ class StreamedRide:
 
     def totals(self, filtered_blocks: Callable[[str], Iterable[np.ndarray]]
                ) -> dict:
-        """The whole record's metrics, as :class:`~.evaluation.RideMetrics` names them.
-
-        Parameters
-        ----------
-        filtered_blocks : callable
-            ``filtered_blocks(point)`` iterates over the stored band-passed
-            record of a point after the run-in, in blocks (read twice).
-
-        Returns
-        -------
-        dict
-            "rms", "rms_filtered", "max_filtered", "n_mvz", "comfort_class",
-            "passes" (each per point) and "n_mvz_blocks", "duration".
-        """
-        n = self.rated_samples
-        if n < 2 or not self.block_rms[self.points[0]]:
-            raise InputError(
-                f"the line's rated record lasts {n / self.fs:.3g} s; ride metrics "
-                f"need at least one {_BLOCK:g}-s block after the run-in")
-        out = {k: {} for k in ("rms", "rms_filtered", "max_filtered", "n_mvz",
-                               "comfort_class", "passes")}
-        for p in self.points:
-            mean = self.raw_sum[p] / n
-            out["rms"][p] = math.sqrt(max(self.raw_squares[p] / n - mean**2, 0.0))
-            out["rms_filtered"][p] = math.sqrt(self.filtered_squares[p] / n)
-            low, high = exact_percentiles(lambda p=p: filtered_blocks(p), n,
-                                          PERCENTILES, self.extremes[p])
-            out["max_filtered"][p] = max(abs(low), abs(high))
-            n_mvz = 6.0 * float(np.percentile(self.block_rms[p], 95))
-            out["n_mvz"][p] = n_mvz
-            out["comfort_class"][p] = comfort_scale(n_mvz)
-            out["passes"][p] = bool(out["max_filtered"][p] <= self.limits["max"]
-                                    and out["rms_filtered"][p] <= self.limits["rms"])
-        out["n_mvz_blocks"] = len(self.block_rms[self.points[0]])
-        out["duration"] = (self.received - 1) / self.fs - self.start / self.fs
-        return out
+        """The metrics of this one record (see :func:`line_totals`)."""
+        return line_totals([self], lambda piece, point: filtered_blocks(point))
 
     def continuous_comfort(self) -> tuple[np.ndarray, dict]:
         """(times [s], Cc_z per point [m/s^2]) every second after the first 5 s."""
         return np.array(self.cc_time), {p: np.array(v) for p, v in self.cc.items()}
+
+
+def line_totals(rides, filtered_blocks) -> dict:
+    """The metrics of one or more records (the pieces of a line) together.
+
+    As :class:`~.evaluation.RideMetrics` names them: the rms of every rated
+    sample, the 0.4-10 Hz rms and 0.15/99.85 % maximum over all of them,
+    N_MVZ from every 5-s block of every piece.
+
+    Parameters
+    ----------
+    rides : sequence of StreamedRide
+        The finished records.
+    filtered_blocks : callable
+        ``filtered_blocks(piece, point)`` iterates over the stored
+        band-passed record of that piece and point after its run-in, in
+        blocks (it is read twice).
+
+    Returns
+    -------
+    dict
+        "rms", "rms_filtered", "max_filtered", "n_mvz", "comfort_class",
+        "passes" (each per point) and "n_mvz_blocks", "duration" [s].
+
+    Raises
+    ------
+    InputError
+        If no piece has a 5-s block after its run-in.
+    """
+    rides = list(rides)
+    first = rides[0]
+    n = sum(r.rated_samples for r in rides)
+    blocks = {p: [b for r in rides for b in r.block_rms[p]] for p in first.points}
+    if n < 2 or not blocks[first.points[0]]:
+        raise InputError(
+            f"the line's rated record lasts {n / first.fs:.3g} s; ride metrics "
+            f"need at least one {_BLOCK:g}-s block after the run-in")
+    out = {k: {} for k in ("rms", "rms_filtered", "max_filtered", "n_mvz",
+                           "comfort_class", "passes")}
+    for p in first.points:
+        mean = sum(r.raw_sum[p] for r in rides) / n
+        squares = sum(r.raw_squares[p] for r in rides)
+        out["rms"][p] = math.sqrt(max(squares / n - mean**2, 0.0))
+        out["rms_filtered"][p] = math.sqrt(
+            sum(r.filtered_squares[p] for r in rides) / n)
+        extremes = (min(r.extremes[p][0] for r in rides),
+                    max(r.extremes[p][1] for r in rides))
+
+        def stored(p=p):
+            for i in range(len(rides)):
+                yield from filtered_blocks(i, p)
+
+        low, high = exact_percentiles(stored, n, PERCENTILES, extremes)
+        out["max_filtered"][p] = max(abs(low), abs(high))
+        n_mvz = 6.0 * float(np.percentile(blocks[p], 95))
+        out["n_mvz"][p] = n_mvz
+        out["comfort_class"][p] = comfort_scale(n_mvz)
+        out["passes"][p] = bool(out["max_filtered"][p] <= first.limits["max"]
+                                and out["rms_filtered"][p] <= first.limits["rms"])
+    out["n_mvz_blocks"] = len(blocks[first.points[0]])
+    out["duration"] = sum((r.received - 1 - r.start) / r.fs for r in rides)
+    return out
 
 
 def exact_percentiles(blocks: Callable[[], Iterator[np.ndarray]], count: int,

@@ -1,0 +1,225 @@
+"""A run's time series in one HDF5 file, written segment by segment.
+
+Why HDF5 (through h5py): a long run appends each segment to the same file as
+it is computed, and HDF5 datasets grow in place (chunked, resizable), each
+compressed (gzip with byte shuffle) and checksummed per chunk (Fletcher-32),
+with the unit as an attribute of every column and the run's metadata on the
+file. The response is stored as float32 (seven significant digits, finer
+than any measurement of a vehicle; half the file), the columns the run's
+own results are selected from again (time, chainage, the band-passed
+accelerations) as float64. Any slice reads back without reading the rest,
+and one line opens it (``h5py.File(path)["timeseries/acceleration_centre"][:]``, or
+:func:`read_timeseries`). Parquet (pyarrow) writes its footer only when the
+file is closed, so appending segments means a writer held open or one file
+per segment, and the library is ten times larger.
+
+Layout::
+
+    /                       attrs: format, format_version, railride_version,
+                            complete (bool), samples (rows written), metadata
+                            (JSON), interrupted_at (s, if it stopped early)
+    /timeseries/<column>    float32, or float64 where asked [samples], attr unit
+    /<group>/<name>         further arrays written at the end (attr unit)
+
+A file is marked complete only when the run finished; a run interrupted
+midway leaves ``complete = False`` and the rows up to its last segment.
+:func:`read_timeseries` refuses an incomplete, truncated or corrupt file
+with a one-line error, never returning short data as if it were whole.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from ...errors import InputError
+
+__all__ = ["TimeSeriesStore", "read_timeseries", "FORMAT"]
+
+#: Value of the file attribute ``format``.
+FORMAT = "railride-timeseries"
+_VERSION = 1
+_CHUNK = 1 << 14  # samples per HDF5 chunk of a column
+
+
+def _h5py():
+    try:
+        import h5py
+    except ImportError:  # pragma: no cover - a base dependency
+        raise InputError("reading or writing HDF5 time series needs h5py; "
+                         "install railride with its dependencies") from None
+    return h5py
+
+
+class TimeSeriesStore:
+    """An HDF5 file of time series, appended to segment by segment.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The file; it must not exist (nothing is overwritten).
+    units : dict
+        Column name -> unit, in the order of the columns.
+    metadata : dict
+        JSON-serialisable facts about the run (scenario, coach, speed, ...).
+    double : iterable of str
+        Columns stored as float64 (the others as float32).
+
+    Notes
+    -----
+    Use as a context manager: on leaving by an exception the file stays
+    marked incomplete with the rows of the segments already appended.
+    """
+
+    def __init__(self, path, units: dict, metadata: dict, double=("time",)) -> None:
+        from ... import __version__
+
+        h5py = _h5py()
+        self.path = Path(path)
+        self.units = dict(units)
+        try:
+            self.file = h5py.File(self.path, "x")
+        except (OSError, FileExistsError) as error:
+            raise InputError(f"{self.path}: cannot create the time series file: "
+                             f"{error}") from None
+        self.file.attrs.update({"format": FORMAT, "format_version": _VERSION,
+                                "railride_version": __version__, "complete": False,
+                                "samples": 0,
+                                "metadata": json.dumps(metadata, default=str)})
+        group = self.file.create_group("timeseries")
+        double = set(double)
+        for name, unit in self.units.items():
+            data = group.create_dataset(
+                name, shape=(0,), maxshape=(None,), dtype="f8" if name in double
+                else "f4", chunks=(_CHUNK,),
+                compression="gzip", compression_opts=1, shuffle=True,
+                fletcher32=True)
+            data.attrs["unit"] = unit
+        self.samples = 0
+
+    def __enter__(self) -> TimeSeriesStore:
+        return self
+
+    def __exit__(self, kind, error, traceback) -> None:
+        self.close(complete=kind is None)
+
+    def append(self, columns: dict) -> None:
+        """Append one segment: an array per column, all of one length."""
+        sizes = {np.asarray(v).size for v in columns.values()}
+        if set(columns) != set(self.units) or len(sizes) != 1:
+            raise InputError("a segment must give every column of the store, "
+                             "all of one length")
+        n = sizes.pop()
+        group = self.file["timeseries"]
+        for name, values in columns.items():
+            data = group[name]
+            data.resize((self.samples + n,))
+            data[self.samples:] = np.asarray(values, dtype=float)
+        self.samples += n
+        self.file.attrs["samples"] = self.samples
+        self.file.flush()
+
+    def read(self, name: str, start: int = 0, stop: int | None = None,
+             block: int = 1 << 18):
+        """Iterate over rows ``start`` to ``stop`` of a column written, in blocks."""
+        data = self.file["timeseries"][name]
+        stop = self.samples if stop is None else min(stop, self.samples)
+        for first in range(start, stop, block):
+            yield data[first:min(first + block, stop)]
+
+    def write_arrays(self, group: str, arrays: dict, units: dict) -> None:
+        """Arrays written once (e.g. the section table, Cc(t)), with units."""
+        target = self.file.require_group(group)
+        for name, values in arrays.items():
+            data = target.create_dataset(name, data=np.asarray(values, dtype=float),
+                                         compression="gzip", shuffle=True,
+                                         fletcher32=True)
+            data.attrs["unit"] = units[name]
+
+    def close(self, complete: bool, interrupted_at: float | None = None) -> None:
+        """Mark the file complete (or not) and close it."""
+        if not self.file:
+            return
+        self.file.attrs["complete"] = bool(complete)
+        if interrupted_at is not None:
+            self.file.attrs["interrupted_at"] = float(interrupted_at)
+        self.file.close()
+
+
+def read_timeseries(path, columns=None, allow_incomplete: bool = False):
+    """Read a run's HDF5 time series as a pandas DataFrame indexed by time.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        A ``timeseries.h5`` a line run wrote.
+    columns : sequence of str, optional
+        Columns to read (default all), e.g. ["acceleration_centre"].
+    allow_incomplete : bool
+        Read a file whose run did not finish (interrupted): the rows of its
+        completed segments, with a warning.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns named "quantity [unit]", indexed by "time [s]"; the run's
+        metadata in ``DataFrame.attrs``.
+
+    Raises
+    ------
+    InputError
+        For a file that is missing, not HDF5, truncated or corrupt (a chunk
+        fails its checksum), not railride's, shorter than it says, or
+        incomplete (unless allowed).
+    """
+    import warnings
+
+    from ...errors import RailrideWarning
+    from ...frames import frame
+
+    h5py = _h5py()
+    path = Path(path)
+    try:
+        handle = h5py.File(path, "r")
+    except FileNotFoundError:
+        raise InputError(f"{path}: no such time series file") from None
+    except OSError as error:
+        raise InputError(f"{path}: not a readable HDF5 file (truncated or corrupt: "
+                         f"{error})") from None
+    with handle:
+        attrs = handle.attrs
+        if attrs.get("format") != FORMAT or "timeseries" not in handle:
+            raise InputError(f"{path}: not a railride time series file")
+        samples = int(attrs["samples"])
+        if not attrs["complete"]:
+            where = attrs.get("interrupted_at")
+            message = (f"{path}: incomplete: the run stopped"
+                       + (f" at t = {float(where):g} s" if where is not None else "")
+                       + f" after {samples} samples")
+            if not allow_incomplete:
+                raise InputError(message + "; pass allow_incomplete=True to read "
+                                 "what was written")
+            warnings.warn(message, RailrideWarning, stacklevel=2)
+        group = handle["timeseries"]
+        names = list(group) if columns is None else list(columns)
+        out = {}
+        for name in ["time", *[n for n in names if n != "time"]]:
+            if name not in group:
+                raise InputError(f"{path}: no column {name!r}; columns: "
+                                 + ", ".join(group))
+            data = group[name]
+            if data.shape[0] < samples:
+                raise InputError(f"{path}: column {name!r} holds {data.shape[0]} of "
+                                 f"{samples} samples: truncated or corrupt")
+            try:
+                values = data[:samples]
+            except OSError as error:
+                raise InputError(f"{path}: column {name!r} is corrupt ({error})") \
+                    from None
+            out[f"{name} [{data.attrs['unit']}]"] = values
+        metadata = json.loads(attrs["metadata"])
+    table = frame(out, "time [s]")
+    table.attrs.update(metadata)
+    return table

@@ -1,0 +1,418 @@
+"""The ``line`` kind: a whole line at bounded memory, comfort against chainage.
+
+A line is synthesised (one realisation of the [track] spectrum, graded in
+stretches of changing quality, :func:`~railride.vehicle.track.line.graded_line`)
+or measured (a geometry file of the whole line read in chunks, its gaps,
+dropouts, repeated and backward chainage repaired or split as the scenario
+says, :func:`~railride.vehicle.track.measured.read_geometry`; every piece is
+its own run). The coach runs over it in segments
+(:func:`~railride.vehicle.exudyn.simulation.simulate_segments`); every
+segment is appended to ``timeseries.h5`` (:class:`~..output.store.TimeSeriesStore`)
+and rated by :class:`~railride.vehicle.ride.streaming.StreamedRide` as it
+comes, so memory is bounded by a segment, not by the line. The results:
+the section table (0.4-10 Hz rms and maximum, N_MVZ, the D1 track quality),
+the hot spots (the worst sections), Cc(t), the line's totals, a chainage
+figure and a report.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ...errors import InputError
+from ..config.build import coach_parameters, profile_path, secondary_variant
+from ..config.loader import Scenario
+from ..output.files import check_run_name, check_writable, run_folder
+from ..output.progress import Progress
+from .collection import plan_run
+from .points import PROFILE_MARGIN, grid
+from .resources import check_resources, estimate_line
+from .validation import validate
+
+__all__ = ["LineSurvey", "LinePiece", "run_line", "check_line", "line_pieces",
+           "CARBODY_POINTS"]
+
+#: The rated carbody points, in the order of the tables.
+CARBODY_POINTS = ("centre", "front", "rear")
+
+
+@dataclass(frozen=True)
+class LinePiece:
+    """A continuous stretch of the line, run on its own.
+
+    Attributes
+    ----------
+    profile : TrackProfile
+        Its rail, from 0, ramped in.
+    chainage : float
+        Chainage of its first sample [m].
+    distance : float
+        Distance the leading wheelset covers on it [m].
+    """
+
+    profile: object
+    chainage: float
+    distance: float
+
+
+@dataclass
+class LineSurvey:
+    """What a line run found.
+
+    Attributes
+    ----------
+    sections : list of dict
+        One row per section (see ``sections.csv``), units in
+        :data:`SECTION_UNITS`.
+    totals : dict
+        The line's rms, 0.4-10 Hz rms and maximum, N_MVZ per point, the 5-s
+        blocks and the rated duration [s].
+    hot_spots : list of dict
+        The worst sections by their largest 0.4-10 Hz maximum.
+    comfort : dict
+        "time" [s], "chainage" [m] and Cc per point [m/s^2], every second.
+    events : list of str
+        What was repaired or split in a measured geometry.
+    pieces : list of tuple
+        (first chainage, last chainage) of each piece run [m].
+    wall_time, simulation_time : float
+        Wall time of the whole run and of the solver alone [s].
+    folder : pathlib.Path or None
+        Where the results were written.
+    """
+
+    sections: list
+    totals: dict
+    hot_spots: list
+    comfort: dict
+    events: list
+    pieces: list
+    speed: float
+    variant: str
+    limits: dict
+    wall_time: float = 0.0
+    simulation_time: float = 0.0
+    folder: Path | None = None
+    files: dict = field(default_factory=dict)
+
+
+#: Units of the section table's columns.
+SECTION_UNITS = {"section": "-", "piece": "-", "chainage_start": "m",
+                 "chainage_end": "m", "duration": "s", "blocks": "-",
+                 "quality_d1": "m", "rms_filtered_*": "m/s^2",
+                 "max_filtered_*": "m/s^2", "n_mvz_*": "-"}
+
+
+def _line_settings(scenario: Scenario) -> Mapping:
+    return scenario.section("line")
+
+
+def check_line(scenario: Scenario, max_memory: int, results=None) -> str:
+    """Every check a line run makes before it starts; returns what was checked.
+
+    Raises
+    ------
+    InputError
+        For more than one grid point, a flexible track, bad [line] values, a
+        geometry file that cannot be read, or an estimate above the limits.
+    """
+    from ...vehicle.track.line import quality_envelope
+
+    points = grid(scenario)
+    where = scenario.path
+    if len(points) != 1:
+        raise InputError(f"{where}: a 'line' scenario runs one point, this one lists "
+                         f"{len(points)} (speeds x seeds x spectra x variants)")
+    values = scenario.values
+    if values["track"]["model"] != "rigid":
+        raise InputError(f"{where}: [track] model={values['track']['model']!r}: a "
+                         "line run rates the carbody on the rigid track only; "
+                         "allowed: rigid")
+    line = _line_settings(scenario)
+    run = values["run"]
+    try:
+        _check_line_values(line, run)
+        quality_envelope([0.0], line["stretch_length"], line["stretch_scales"],
+                         line["blend_length"])
+        coach = coach_parameters(values)
+        secondary = secondary_variant(values["secondary"], points[0].variant)
+        if secondary.is_linear:
+            secondary.kelvin_voigt(coach)
+        pieces = _piece_lengths(scenario)
+        for length in pieces:
+            plan_run(points[0].speed, length, run["time_step"], run["output_step"],
+                     run["run_in"], values["limits"])
+    except InputError as error:
+        raise InputError(f"{where}: {error}") from None
+    total = sum(pieces)
+    duration = total / points[0].speed
+    samples = total / values["track"]["spacing"]
+    check_resources(estimate_line(duration, line["segment"], run["time_step"],
+                                  run["output_step"], samples, line["csv"]),
+                    max_memory, results)
+    return (f"1 line of {total / 1e3:.1f} km in {len(pieces)} piece(s), "
+            f"{math.ceil(duration / line['segment'])} segment(s)")
+
+
+def _check_line_values(line: Mapping, run: Mapping) -> None:
+    if not (line["section_length"] > 0):
+        raise InputError(f"[line] section_length={line['section_length']!r} m; "
+                         "allowed: > 0 m")
+    if not (line["segment"] >= run["output_step"]):
+        raise InputError(f"[line] segment={line['segment']!r} s; allowed: at least "
+                         f"the output step {run['output_step']:g} s")
+    if not 1 <= line["hot_spots"] <= 1000:
+        raise InputError(f"[line] hot_spots={line['hot_spots']!r}; allowed: 1 to 1000")
+
+
+def _piece_lengths(scenario: Scenario) -> list[float]:
+    """Distance run on each piece [m] (a measured file is read to know)."""
+    return [piece.distance for piece in line_pieces(scenario, profiles=False)[0]]
+
+
+def line_pieces(scenario: Scenario, profiles: bool = True):
+    """The pieces of the line a scenario runs, and the geometry's events.
+
+    With ``profiles=False`` only the lengths are made (for validation; a
+    measured file is still read, in chunks).
+
+    Returns
+    -------
+    tuple
+        (list of :class:`LinePiece`, list of str: what was repaired, split or
+        left out of a measured geometry).
+    """
+    values = scenario.values
+    track, run, line = values["track"], values["run"], _line_settings(scenario)
+    path = profile_path(track, scenario.base_dir)
+    point = grid(scenario)[0]
+    if path is None:
+        length = run["distance"]
+        profile = _synthesised(track, line, point, length) if profiles else None
+        return [LinePiece(profile, 0.0, length)], []
+    from ...vehicle.track.measured import read_geometry
+
+    geometry = read_geometry(path, spacing=track["spacing"], max_gap=line["max_gap"],
+                             on_gap=line["on_gap"], repeated=line["repeated"],
+                             backwards=line["backwards"])
+    pieces, left = [], run["distance"]
+    rated = point.speed * (run["run_in"] + 5.0) + PROFILE_MARGIN
+    events = [e.describe() for e in geometry.events]
+    for piece in geometry.pieces:
+        distance = min(piece.length - PROFILE_MARGIN, left)
+        if distance < rated:
+            events.append(f"piece at {piece.start:.1f} m ({piece.length:.1f} m) is "
+                          f"shorter than the {rated:.0f} m a rated run needs; not run")
+            continue
+        profile = (piece.profile().ramped(min(track["ramp_length"], piece.length))
+                   if profiles else None)
+        pieces.append(LinePiece(profile, piece.start, distance))
+        left -= distance
+        if left <= rated:
+            break
+    if not pieces:
+        raise InputError(f"{path}: no piece of the geometry is long enough for a "
+                         f"rated run ({rated:.0f} m)")
+    return pieces, events
+
+
+def _synthesised(track: Mapping, line: Mapping, point, length: float):
+    from ...vehicle.track import synthesise
+    from ...vehicle.track.line import graded_line
+
+    band = (track["band_min"], track["band_max"])
+    profile = synthesise(point.spectrum, max(length + PROFILE_MARGIN, band[1]),
+                         point.seed, band, track["spacing"])
+    graded = graded_line(profile, line["stretch_length"], line["stretch_scales"],
+                         line["blend_length"])
+    return graded.ramped(min(track["ramp_length"], graded.length))
+
+
+def run_line(scenario: Scenario, results: str | Path | None = "results",
+             run_name: str | None = None, progress: bool = False,
+             max_memory: int | None = None) -> LineSurvey:
+    """Run a ``line`` scenario; its results folder holds every output.
+
+    A line always writes its results (the time series are streamed to
+    ``timeseries.h5``); ``results=None`` is refused.
+    """
+    if results is None:
+        raise InputError("a line run streams its time series to disk; give a "
+                         "results folder")
+    from ..output.files import timestamp_run_name
+    from ..output.line import write_line
+    from .ride import coach_references
+
+    started = time.perf_counter()
+    validate(scenario, max_memory, results)
+    check_run_name(run_name)
+    check_writable(results)
+    run_name = run_name or timestamp_run_name()
+    references = coach_references(scenario) + ["en13848"]
+    with run_folder(scenario, results, run_name, references,
+                    keep_incomplete=True) as out:
+        survey = _survey(scenario, out, progress)
+        survey.wall_time = time.perf_counter() - started
+        write_line(out, scenario, survey)
+    survey.folder = Path(results) / scenario.name / run_name
+    return survey
+
+
+def _survey(scenario: Scenario, out: Path, progress: bool) -> LineSurvey:
+    """Simulate, store and rate every piece; the survey without wall time."""
+    from ...vehicle.exudyn.simulation import simulate_segments
+    from ...vehicle.ride.streaming import StreamedRide, line_totals
+    from ...vehicle.track.quality import band_passed_level
+    from ..output.store import TimeSeriesStore
+
+    values = scenario.values
+    run, line, limits = values["run"], _line_settings(scenario), values["limits"]
+    point = grid(scenario)[0]
+    coach = coach_parameters(values)
+    secondary = secondary_variant(values["secondary"], point.variant)
+    pieces, events = line_pieces(scenario)
+    lead = coach.wheelset_positions[0]
+    fs = 1.0 / run["output_step"]
+    total = sum(p.distance for p in pieces)
+    segments = sum(math.ceil(p.distance / point.speed / line["segment"])
+                   for p in pieces)
+    bar = Progress(segments, f"line {total / 1e3:.1f} km", progress)
+    rides, rows = [], []
+    simulated, done = 0.0, 0.0
+    metadata = {"scenario": scenario.name, "speed [m/s]": point.speed,
+                "variant": point.variant, "time_step [s]": run["time_step"],
+                "output_step [s]": run["output_step"], "run_in [s]": run["run_in"],
+                "segment [s]": line["segment"], "spectrum": point.spectrum,
+                "seed": point.seed}
+    store = None
+    csv_file = None
+    last_time = None  # end of the last segment stored [s]
+    try:
+        for index, piece in enumerate(pieces):
+            ride = StreamedRide(fs, run["run_in"], point.speed, line["section_length"],
+                                chainage_at_start=piece.chainage - lead,
+                                points=CARBODY_POINTS, limits=limits)
+            first_row = 0 if store is None else store.samples
+            parts = simulate_segments(coach, secondary, piece.profile, point.speed,
+                                      piece.distance / point.speed, run["time_step"],
+                                      run["output_step"], segment=line["segment"])
+            while True:
+                tic = time.perf_counter()
+                response = next(parts, None)
+                simulated += time.perf_counter() - tic
+                if response is None:
+                    break
+                filtered = ride.push({p: response.acceleration(p)
+                                      for p in CARBODY_POINTS})
+                columns = _columns(response, filtered, piece, lead, index)
+                if store is None:
+                    store = TimeSeriesStore(
+                        out / "timeseries.h5", {k: u for k, (u, _) in columns.items()},
+                        {**metadata, "profile": piece.profile.description},
+                        double=["time", "chainage",
+                                *(f"filtered_{p}" for p in CARBODY_POINTS)])
+                store.append({k: v for k, (_, v) in columns.items()})
+                last_time = float(response.time[-1])
+                if line["csv"]:
+                    csv_file = _append_csv(out / "timeseries.csv", csv_file, columns)
+                done += response.speed * (response.time[-1] - response.time[0])
+                bar.step(f"{done / 1e3:.1f} of {total / 1e3:.1f} km")
+            ride.finish()
+            rides.append((ride, first_row, first_row + ride.received))
+            level = band_passed_level(piece.profile, "D1")
+            chainage = piece.chainage + piece.profile.distance
+            for record in ride.sections:
+                inside = (chainage >= record.start) & (chainage < record.end)
+                rows.append({"piece": index, **record.row(), "quality_d1":
+                             float(np.std(level[inside])) if inside.any()
+                             else math.nan})
+
+        def stored(i, p):
+            ride, first, last = rides[i]
+            return store.read(f"filtered_{p}", first + ride.start, last)
+
+        totals = line_totals([r for r, _, _ in rides], stored)
+        comfort = _comfort(rides, pieces, lead)
+        store.write_arrays("comfort", comfort, {"time": "s", "chainage": "m",
+                                                **dict.fromkeys(CARBODY_POINTS,
+                                                                "m/s^2")})
+        store.write_arrays("sections", {k: [r[k] for r in rows] for k in rows[0]},
+                           _units(rows[0]))
+    except BaseException:
+        if store is not None:
+            store.close(complete=False, interrupted_at=last_time)
+        raise
+    finally:
+        if csv_file is not None:
+            csv_file.close()
+    store.close(complete=True)
+    survey = LineSurvey(rows, totals, _hot_spots(rows, line["hot_spots"]), comfort,
+                        events, [(p.chainage, p.chainage + p.distance) for p in pieces],
+                        point.speed, point.variant, dict(limits))
+    survey.simulation_time = simulated
+    return survey
+
+
+def _columns(response, filtered, piece, lead, index) -> dict:
+    """The columns of one segment, name -> (unit, values), in the store's order."""
+    out = {"time": ("s", response.time),
+           "chainage": ("m", piece.chainage - lead + response.speed * response.time),
+           "piece": ("-", np.full(response.time.size, float(index)))}
+    for key, values in response.columns().items():
+        name, _, unit = key.partition(" [")
+        if name != "time":
+            out[name] = (unit.rstrip("]"), values)
+    for p in CARBODY_POINTS:
+        out[f"filtered_{p}"] = ("m/s^2", filtered[p])
+    return out
+
+
+def _append_csv(path: Path, handle, columns: dict):
+    """Append a segment to the CSV (header first); returns the open file."""
+    if handle is None:
+        handle = path.open("x", encoding="utf-8", newline="")
+        handle.write(",".join(f"{k} [{u}]" for k, (u, _) in columns.items()) + "\n")
+    data = np.column_stack([v for _, v in columns.values()])
+    np.savetxt(handle, data, delimiter=",", fmt="%.9g")
+    handle.flush()
+    return handle
+
+
+def _comfort(rides, pieces, lead) -> dict:
+    """Cc(t) of every piece, with its chainage, joined along the line."""
+    times, chainages = [], []
+    values = {p: [] for p in CARBODY_POINTS}
+    for (ride, _, _), piece in zip(rides, pieces, strict=True):
+        t, cc = ride.continuous_comfort()
+        times.append(t)
+        chainages.append(piece.chainage - lead + ride.speed * t)
+        for p in CARBODY_POINTS:
+            values[p].append(cc[p])
+    return {"time": np.concatenate(times), "chainage": np.concatenate(chainages),
+            **{p: np.concatenate(v) for p, v in values.items()}}
+
+
+def _units(row: dict) -> dict:
+    out = {}
+    for key in row:
+        unit = SECTION_UNITS.get(key)
+        if unit is None:
+            unit = SECTION_UNITS[key.rsplit("_", 1)[0] + "_*"]
+        out[key] = unit
+    return out
+
+
+def _hot_spots(rows: list, count: int) -> list:
+    """The sections with the largest 0.4-10 Hz maximum at any point, worst first."""
+    def worst(row):
+        values = [row[f"max_filtered_{p}"] for p in CARBODY_POINTS]
+        finite = [v for v in values if math.isfinite(v)]
+        return max(finite) if finite else -math.inf
+
+    return sorted(rows, key=worst, reverse=True)[:count]

@@ -1,0 +1,445 @@
+"""Measured track geometry of a line: chunked reading, defects repaired or refused."""
+
+import math
+
+import numpy as np
+import pytest
+
+from railride.errors import InputError
+from railride.vehicle.track import TrackProfile
+from railride.vehicle.track.measured import (
+    GeometryEvent,
+    GeometryPiece,
+    MeasuredGeometry,
+    read_geometry,
+)
+
+
+def _height(s):
+    """A smooth test geometry of a few mm [m] at chainage s [m]."""
+    s = np.asarray(s, dtype=float)
+    return 1e-3 * np.sin(0.7 * s) + 2e-4 * np.cos(2.3 * s)
+
+
+def _samples(start, stop, spacing=0.25):
+    """(chainage [m], height [m]) every ``spacing`` from start to stop."""
+    s = start + spacing * np.arange(round((stop - start) / spacing) + 1)
+    return [(float(a), float(_height(a))) for a in s]
+
+
+def _cell(value):
+    return "" if value is None else (value if isinstance(value, str)
+                                     else repr(float(value)))
+
+
+def _write(tmp_path, rows, header="chainage [m],height [m]", comments=(),
+           name="geometry.csv"):
+    """A CSV file of rows, each a text line or (chainage, height or None)."""
+    lines = [*comments, header]
+    lines += [row if isinstance(row, str) else f"{_cell(row[0])},{_cell(row[1])}"
+              for row in rows]
+    path = tmp_path / name
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return path
+
+
+def _line(rows, chainage):
+    """File line of the first row at ``chainage`` (header on line 1)."""
+    index = next(i for i, row in enumerate(rows) if abs(row[0] - chainage) < 1e-9)
+    return index + 2
+
+
+def _straight(s, a, b):
+    """Heights on the straight line between samples a and b (chainage, height)."""
+    return a[1] + (np.asarray(s) - a[0]) / (b[0] - a[0]) * (b[1] - a[1])
+
+
+def test_clean_10_km_file_round_trips(tmp_path):
+    rows = _samples(0.0, 10_000.0)
+    geometry = read_geometry(_write(tmp_path, rows))
+    assert geometry.events == ()
+    (piece,) = geometry.pieces
+    assert (piece.start, piece.spacing, piece.height.size) == (0.0, 0.25, 40_001)
+    assert piece.length == 10_000.0
+    # The grid is the file's own chainage (0.25 m is exact in binary): each
+    # height is a sample, read back to the last digit; 1e-12 m as asked.
+    np.testing.assert_allclose(piece.height, [z for _, z in rows], rtol=0,
+                               atol=1e-12)
+
+
+def test_gap_is_bridged_by_a_straight_line(tmp_path):
+    rows = [r for r in _samples(0.0, 20.0) if not 10.0 < r[0] < 13.0]
+    geometry = read_geometry(_write(tmp_path, rows))
+    assert geometry.events == (
+        GeometryEvent("gap", 10.0, 3.0, _line(rows, 13.0), "interpolated"),)
+    (piece,) = geometry.pieces
+    assert (piece.start, piece.end, piece.height.size) == (0.0, 20.0, 81)
+    s = piece.chainage
+    inside = (s > 10.0) & (s < 13.0)
+    # The bridged samples lie on the line between the neighbours at 10 and
+    # 13 m (round-off only); the others are the samples themselves.
+    np.testing.assert_allclose(piece.height[inside],
+                               _straight(s[inside], rows[40], rows[41]),
+                               rtol=0, atol=1e-15)
+    np.testing.assert_allclose(piece.height[~inside], _height(s[~inside]),
+                               rtol=0, atol=1e-15)
+
+
+def test_long_gap_splits_into_two_pieces(tmp_path):
+    rows = [r for r in _samples(0.0, 50.0) if not 10.0 < r[0] < 30.0]
+    path = _write(tmp_path, rows)
+    geometry = read_geometry(path)
+    assert geometry.events == (
+        GeometryEvent("gap", 10.0, 20.0, _line(rows, 30.0), "split"),)
+    assert [(p.start, p.end) for p in geometry.pieces] == [(0.0, 10.0),
+                                                           (30.0, 50.0)]
+    np.testing.assert_allclose(geometry.pieces[1].height,
+                               _height(geometry.pieces[1].chainage), atol=1e-15)
+    # a longer max_gap bridges it; on_gap="split" splits even a short one
+    assert len(read_geometry(path, max_gap="20 m").pieces) == 1
+    short = [r for r in _samples(0.0, 20.0) if not 10.0 < r[0] < 11.0]
+    split = read_geometry(_write(tmp_path, short, name="short.csv"),
+                          on_gap="split")
+    assert [(p.start, p.end) for p in split.pieces] == [(0.0, 10.0), (11.0, 20.0)]
+    assert [e.action for e in split.events] == ["split"]
+
+
+def _with_dropout(low, high):
+    """Samples 0 to 20 m with the heights in (low, high) empty or nan."""
+    marks = iter(["", "nan", "NaN", " nan ", "NAN"] * 10)
+    return [(s, next(marks) if low < s < high else z) for s, z in
+            _samples(0.0, 20.0)]
+
+
+def test_nan_run_is_bridged_like_a_gap(tmp_path):
+    rows = _with_dropout(10.0, 11.25)
+    geometry = read_geometry(_write(tmp_path, rows))
+    # from the good sample before (10 m) to the good one after (11.25 m)
+    assert geometry.events == (
+        GeometryEvent("nan", 10.0, 1.25, _line(rows, 10.25), "interpolated"),)
+    (piece,) = geometry.pieces
+    s = piece.chainage
+    inside = (s > 10.0) & (s < 11.25)
+    assert inside.sum() == 4
+    np.testing.assert_allclose(piece.height[inside],
+                               _straight(s[inside], rows[40], rows[45]),
+                               rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize("options", [{"max_gap": "1 m"}, {"on_gap": "split"},
+                                     {"max_gap": 0.0}])
+def test_nan_run_splits_like_a_gap(tmp_path, options):
+    rows = _with_dropout(10.0, 11.25)
+    geometry = read_geometry(_write(tmp_path, rows), **options)
+    assert geometry.events == (
+        GeometryEvent("nan", 10.0, 1.25, _line(rows, 10.25), "split"),)
+    assert [(p.start, p.end) for p in geometry.pieces] == [(0.0, 10.0),
+                                                           (11.25, 20.0)]
+
+
+def test_dropouts_at_the_start_and_end_are_dropped(tmp_path):
+    rows = [(s, None if s < 0.6 or s > 19.4 else z) for s, z in _samples(0, 20)]
+    geometry = read_geometry(_write(tmp_path, rows))
+    assert geometry.events == (
+        GeometryEvent("nan", 0.0, 0.75, 2, "dropped"),
+        GeometryEvent("nan", 19.25, 0.75, _line(rows, 19.5), "dropped"))
+    assert [(p.start, p.end) for p in geometry.pieces] == [(0.75, 19.25)]
+
+
+def test_repeated_chainage_is_averaged(tmp_path):
+    rows = _samples(0.0, 5.0)
+    rows[10:11] = [(2.5, 1e-3), (2.5, 3e-3), (2.5 + 1e-7, None)]
+    geometry = read_geometry(_write(tmp_path, rows))
+    # one event at the first repeating row; the nan height is left out of
+    # the mean
+    assert geometry.events == (GeometryEvent("repeated", 2.5, 0.0, 13, "averaged"),)
+    (piece,) = geometry.pieces
+    assert piece.height.size == 21
+    assert piece.height[10] == pytest.approx(2e-3, rel=1e-15)
+    np.testing.assert_allclose(np.delete(piece.height, 10),
+                               np.delete(_height(piece.chainage), 10), atol=1e-15)
+
+
+def test_repeated_chainage_refused_on_request(tmp_path):
+    rows = _samples(0.0, 5.0)
+    rows.insert(11, (2.5, 1e-3))
+    with pytest.raises(InputError, match=r"geometry.csv: line 13: chainage 2.5 m "
+                       r"repeats the line before; allowed: .*repeated='average'"):
+        read_geometry(_write(tmp_path, rows), repeated="error")
+
+
+def _reversing():
+    """0 to 10 m, 9.5 to 10 m recorded again 1 mm higher, then on to 15 m."""
+    again = [(s, z + 1e-3) for s, z in _samples(9.5, 10.0)]
+    return _samples(0.0, 10.0) + again + _samples(10.25, 15.0)
+
+
+def test_backwards_chainage_refused_by_default(tmp_path):
+    with pytest.raises(InputError, match=r"geometry.csv: line 43: chainage goes "
+                       r"back from 10 m to 9.5 m; allowed: increasing chainage, or "
+                       r"backwards='split' or 'drop'"):
+        read_geometry(_write(tmp_path, _reversing()))
+
+
+def test_backwards_samples_dropped(tmp_path):
+    geometry = read_geometry(_write(tmp_path, _reversing()), backwards="drop")
+    # the three samples 9.5, 9.75 and 10 m of the second pass: 0.5 m
+    assert geometry.events == (GeometryEvent("backwards", 9.5, 0.5, 43, "dropped"),)
+    (piece,) = geometry.pieces
+    assert (piece.start, piece.end) == (0.0, 15.0)
+    np.testing.assert_allclose(piece.height, _height(piece.chainage), atol=1e-15)
+
+
+def test_backwards_chainage_splits(tmp_path):
+    rows = _samples(0.0, 10.0) + [(s, z + 1e-3) for s, z in _samples(5.0, 15.0)]
+    geometry = read_geometry(_write(tmp_path, rows), backwards="split")
+    assert geometry.events == (GeometryEvent("backwards", 5.0, 5.0, 43, "split"),)
+    first, second = geometry.pieces
+    assert [(first.start, first.end), (second.start, second.end)] == [
+        (0.0, 10.0), (5.0, 15.0)]
+    np.testing.assert_allclose(second.height, _height(second.chainage) + 1e-3,
+                               atol=1e-15)
+
+
+def test_too_short_stretch_is_dropped_as_a_gap(tmp_path):
+    rows = [r for r in _samples(0.0, 40.0)
+            if not (10.0 < r[0] < 20.0 or 20.5 < r[0] < 30.0)]
+    geometry = read_geometry(_write(tmp_path, rows))
+    # 20, 20.25, 20.5 m: 3 samples between two 10 m gaps
+    assert geometry.events == (
+        GeometryEvent("gap", 10.0, 10.0, _line(rows, 20.0), "split"),
+        GeometryEvent("gap", 20.0, 0.5, _line(rows, 20.0), "dropped"),
+        GeometryEvent("gap", 20.5, 9.5, _line(rows, 30.0), "split"))
+    assert [(p.start, p.end) for p in geometry.pieces] == [(0.0, 10.0),
+                                                           (30.0, 40.0)]
+
+
+def test_units_are_converted_and_chainage_need_not_start_at_0(tmp_path):
+    rows = [f"{12.5 + 0.00025 * k!r},{float(_height(0.25 * k)) * 1e3!r}"
+            for k in range(401)]
+    geometry = read_geometry(_write(tmp_path, rows, "chainage [km],height [mm]"))
+    (piece,) = geometry.pieces
+    assert piece.start == pytest.approx(12_500.0, abs=1e-9)
+    assert piece.spacing == 0.25  # the median step, rounded to 10 digits
+    assert piece.height.size == 401
+    # km to m multiplies the chainage's round-off by 1000 (about 2e-12 m),
+    # times a slope under 1e-3: far below 1e-12 m.
+    np.testing.assert_allclose(piece.height, _height(0.25 * np.arange(401)),
+                               rtol=0, atol=1e-12)
+    # "distance" names the chainage as well
+    rows = [(1234.5 + s, z) for s, z in _samples(0.0, 5.0)]
+    other = read_geometry(_write(tmp_path, rows, "distance,height [m]",
+                                 name="distance.csv"))
+    assert [(p.start, p.end) for p in other.pieces] == [(1234.5, 1239.5)]
+
+
+def test_piece_profile_reproduces_the_heights(tmp_path):
+    rows = [(1234.5 + s, z) for s, z in _samples(0.0, 50.0)]
+    (piece,) = read_geometry(_write(tmp_path, rows)).pieces
+    profile = piece.profile()
+    assert isinstance(profile, TrackProfile)
+    assert profile.spacing == piece.spacing and profile.length == piece.length
+    assert "chainage 1234.5 m to 1284.5 m" in profile.description
+    # the spline interpolates its knots: round-off only
+    np.testing.assert_allclose(profile.at(profile.distance), piece.height,
+                               rtol=0, atol=1e-12)
+    assert profile.distance[0] == 0.0
+
+
+def test_explicit_spacing_resamples(tmp_path):
+    rows = _samples(0.0, 10.0)
+    path = _write(tmp_path, rows)
+    for spacing in ("0.5 m", 0.5, "500 mm"):
+        (piece,) = read_geometry(path, spacing=spacing).pieces
+        assert (piece.spacing, piece.height.size) == (0.5, 21)
+        np.testing.assert_array_equal(piece.height, [z for _, z in rows[::2]])
+
+
+def _every_defect():
+    """A jittered 0.25 m recording with each defect the reader handles."""
+    k = np.arange(481)
+    s = 0.25 * k + 0.01 * np.sin(1.3 * k)
+    rows = [(float(a), float(_height(a))) for a in s]
+    out = []
+    for i, (a, z) in enumerate(rows):
+        if 20.0 < a < 21.5 or 30.0 < a < 45.0 or 81.0 < a < 85.0 \
+                or 85.6 < a < 90.0:
+            continue  # gaps: bridged, split, and around a 3-sample stretch
+        if a < 0.6 or 50.0 < a < 51.0 or 60.0 < a < 67.0 or a > 119.4:
+            z = None  # dropouts: leading, bridged, split, trailing
+        out.append((a, z))
+        if i == 281:
+            out.append((a, z + 1e-4))  # repeated twice
+        if i == 289:
+            out += [(a, None), (a + 2e-7, z - 1e-4)]  # three times, one nan
+        if i == 320:  # going back: the 2 m before recorded again
+            out += [(b, y + 1e-4) for b, y in rows[312:321]]
+    return out
+
+
+@pytest.mark.parametrize("backwards", ["drop", "split"])
+def test_result_does_not_depend_on_chunk_rows(tmp_path, backwards):
+    path = _write(tmp_path, _every_defect())
+    reference = read_geometry(path, max_gap="2 m", backwards=backwards)
+    found = {(e.kind, e.action) for e in reference.events}
+    assert found == {("gap", "interpolated"), ("gap", "split"), ("gap", "dropped"),
+                     ("nan", "interpolated"), ("nan", "split"), ("nan", "dropped"),
+                     ("repeated", "averaged"), ("backwards", backwards + "ped"
+                                                if backwards == "drop" else "split")}
+    chainages = [e.chainage for e in reference.events]
+    assert chainages == sorted(chainages)
+    for rows in (1, 2, 3, 7, 64):
+        chunked = read_geometry(path, max_gap="2 m", backwards=backwards,
+                                chunk_rows=rows)
+        # bit for bit: the same pieces (heights compared exactly) and events
+        assert chunked == reference, rows
+
+
+def test_comments_and_byte_order_mark_count_as_lines(tmp_path):
+    rows = [r for r in _samples(0.0, 20.0) if not 10.0 < r[0] < 13.0]
+    path = _write(tmp_path, rows, "\ufeff# survey 2026\n# km 0\nchainage,height")
+    (event,) = read_geometry(path).events
+    assert event.line == _line(rows, 13.0) + 2
+
+
+def test_describe_and_summary(tmp_path):
+    rows = [r for r in _samples(0.0, 50.0) if not 10.0 < r[0] < 30.0]
+    rows = [(s, None if 40.0 < s < 41.0 else z) for s, z in rows]
+    geometry = read_geometry(_write(tmp_path, rows))
+    assert isinstance(geometry, MeasuredGeometry)
+    text = geometry.summary()
+    assert "2 piece(s)" in text and "at 0.25 m spacing" in text
+    assert "Piece 1: chainage 0 m to 10 m (10 m, 41 samples)." in text
+    assert "Piece 2: chainage 30 m to 50 m (20 m, 81 samples)." in text
+    for event in geometry.events:
+        assert event.describe() in text
+    gap, nan = geometry.events
+    assert gap.describe() == ("Gap of 20 m from chainage 10 m (line 43): the "
+                              "geometry is split there into two pieces.")
+    assert nan.describe() == ("Dropout (empty or nan heights) of 1 m from "
+                              "chainage 40 m (line 84): bridged by linear "
+                              "interpolation.")
+    for event in (GeometryEvent("repeated", 2.5, 0, 7, "averaged"),
+                  GeometryEvent("backwards", 9.5, 0.5, 43, "dropped"),
+                  GeometryEvent("backwards", 5, 5, 43, "split"),
+                  GeometryEvent("gap", 20, 0.5, 80, "dropped"),
+                  GeometryEvent("nan", 0, 0.75, 2, "dropped")):
+        sentence = event.describe()
+        assert " m " in sentence and f"line {event.line}" in sentence
+        assert sentence.endswith(".") and "\n" not in sentence
+
+
+def test_piece_equality_and_read_only_heights():
+    a = GeometryPiece(10.0, 0.25, [1.0, 2.0, 3.0, 4.0])
+    assert a == GeometryPiece(10.0, 0.25, np.array([1.0, 2.0, 3.0, 4.0]))
+    assert a != GeometryPiece(10.0, 0.25, [1.0, 2.0, 3.0, 5.0])
+    assert a.length == 0.75 and a.end == 10.75
+    with pytest.raises(ValueError, match="read-only"):
+        a.height[0] = 0.0
+    with pytest.raises(InputError, match="spacing=0 m is invalid"):
+        GeometryPiece(0.0, 0, [1.0])
+    with pytest.raises(InputError, match="kind='hole' is invalid"):
+        GeometryEvent("hole", 0, 0, 1, "split")
+
+
+@pytest.mark.parametrize(
+    ("options", "message"),
+    [
+        ({"on_gap": "bridge"},
+         "on_gap='bridge' is invalid; allowed: 'interpolate' or 'split'"),
+        ({"max_gap": "-1 m"}, "max_gap=-1 m is invalid; allowed: a length >= 0 m"),
+        ({"max_gap": "5 s"}, "max_gap: '5 s' has the wrong kind of unit"),
+        ({"spacing": 0}, "spacing=0 m is invalid; allowed: a length > 0 m"),
+        ({"spacing": "-0.25 m"}, "spacing=-0.25 m is invalid"),
+        ({"spacing": "a lot"}, "spacing: 'a lot' does not start with a number"),
+        ({"repeated": "keep"},
+         "repeated='keep' is invalid; allowed: 'average' or 'error'"),
+        ({"backwards": "ignore"},
+         "backwards='ignore' is invalid; allowed: 'error' or 'split' or 'drop'"),
+        ({"backwards": None}, "backwards=None is invalid"),
+        ({"chunk_rows": 0}, "chunk_rows=0 is invalid; allowed: a whole number >= 1"),
+        ({"chunk_rows": 2.5}, "chunk_rows=2.5 is invalid"),
+    ],
+)
+def test_bad_options(tmp_path, options, message):
+    path = _write(tmp_path, _samples(0.0, 5.0))
+    with pytest.raises(InputError, match=message.replace("(", r"\(").replace(
+            ")", r"\)")) as error:
+        read_geometry(path, **options)
+    assert "\n" not in str(error.value)
+
+
+@pytest.mark.parametrize(
+    ("header", "comments", "message"),
+    [
+        ("chainage,level", (), "line 1: missing column 'height'"),
+        ("km,height", (), "line 1: missing column 'chainage'"),
+        ("chainage,level", ("# survey",), "line 2: missing column 'height'"),
+        ("chainage,distance,height", (),
+         "line 1: both columns 'chainage' and 'distance'"),
+        ("chainage [s],height", (),
+         "line 1: column chainage.*allowed: a length unit in brackets"),
+        ("chainage,height [kg]", (), "line 1: column height.*wrong kind of unit"),
+    ],
+)
+def test_bad_header(tmp_path, header, comments, message):
+    path = _write(tmp_path, _samples(0.0, 5.0), header, comments)
+    with pytest.raises(InputError, match="geometry.csv: " + message):
+        read_geometry(path)
+
+
+@pytest.mark.parametrize(
+    ("row", "message"),
+    [
+        ("2.5,x", r"line 4: column 'height': 'x' is not a number; allowed: a "
+                  r"finite number, or empty or nan for a dropout"),
+        ("2.5,inf", r"line 4: column 'height': 'inf' is not a number"),
+        ("abc,1", r"line 4: column 'chainage': 'abc' is not a number"),
+        ("nan,1", r"line 4: column 'chainage': 'nan' is not a number"),
+        (",1", r"line 4: column 'chainage': '' is not a number"),
+        ("2.5", r"line 4: column 'height' is missing"),
+    ],
+)
+def test_bad_cell_names_line_and_column(tmp_path, row, message):
+    rows = _samples(0.0, 5.0)
+    rows[2] = row
+    with pytest.raises(InputError, match="geometry.csv: " + message):
+        read_geometry(_write(tmp_path, rows))
+
+
+def test_bad_files(tmp_path):
+    def refused(path, message, **options):
+        with pytest.raises(InputError, match=message) as error:
+            read_geometry(path, **options)
+        assert "\n" not in str(error.value) and str(path) in str(error.value)
+
+    refused(tmp_path / "none.csv", "no such track geometry file")
+    refused(tmp_path, "not a regular file")
+    path = _write(tmp_path, _samples(0.0, 5.0))
+    refused(path, "allowed: at most", max_bytes=10)
+    binary = tmp_path / "binary.csv"
+    binary.write_bytes(b"chainage,height\n0,1\n\x00\x01\x02\n")
+    refused(binary, "line 3: a NUL byte, not a text file")
+    binary.write_bytes(b"chainage,height\n0,1\n1,\xff\xfe\n")
+    refused(binary, r"not a text \(UTF-8\) file")
+    empty = tmp_path / "empty.csv"
+    empty.write_text("# nothing\n\n")
+    refused(empty, "empty track geometry file")
+    refused(_write(tmp_path, [], name="header.csv"), "no samples after the header")
+    refused(_write(tmp_path, [], name="header.csv"), "no samples after the header",
+            spacing="0.25 m")
+    dropout = [(s, None) for s, _ in _samples(0.0, 5.0)]
+    refused(_write(tmp_path, dropout, name="nan.csv"), "no good samples")
+    refused(_write(tmp_path, _samples(0.0, 0.5), name="short.csv"),
+            "no continuous stretch of at least 4 samples at 0.25 m spacing")
+    still = [(1.0, 0.0), (1.0, 0.0)]
+    refused(_write(tmp_path, still, name="still.csv"), "cannot tell the spacing")
+
+
+def test_blank_lines_and_extra_columns_are_ignored(tmp_path):
+    rows = [f"{s!r},{z!r},x" for s, z in _samples(0.0, 5.0)]
+    rows.insert(5, "")
+    geometry = read_geometry(_write(tmp_path, rows, "chainage,height,note"))
+    (piece,) = geometry.pieces
+    assert geometry.events == () and piece.height.size == 21
+    assert math.isclose(piece.height[3], float(_height(0.75)), rel_tol=1e-15)

@@ -1,0 +1,734 @@
+"""Measured track geometry of a whole line, read in chunks and repaired.
+
+A recording of a line's vertical geometry (hundreds of km) has defects a
+synthesised profile has not: gaps where the trolley lifted or the file was
+cut, dropouts (empty or ``nan`` heights), the same chainage recorded twice,
+and chainage running backwards where the vehicle reversed or the counter was
+reset. :func:`read_geometry` reads such a CSV file block by block (never the
+whole text at once), bridges or splits at each defect as asked, and returns
+a :class:`MeasuredGeometry`: continuous, uniformly resampled
+:class:`GeometryPiece` stretches, each one a :class:`~.profile.TrackProfile`
+on demand, and one :class:`GeometryEvent` for every defect found and what
+was done about it.
+
+The file is the CSV file :func:`~.profile.read_profile_csv` reads, except
+that the position column may be called "chainage" or "distance", need not
+start at 0 (a kilometre post), and a height may be missing.
+"""
+
+from __future__ import annotations
+
+import csv
+import itertools
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ...errors import InputError, UnitError
+from ...inputfile import check_input_file
+from ...units import parse_quantity
+from .profile import MAX_PROFILE_BYTES, TrackProfile
+
+__all__ = ["GeometryEvent", "GeometryPiece", "MeasuredGeometry", "read_geometry",
+           "EVENT_KINDS", "EVENT_ACTIONS", "CHAINAGE_TOLERANCE", "MIN_PIECE_SAMPLES",
+           "SPACING_ROWS"]
+
+#: Defects a :class:`GeometryEvent` reports.
+EVENT_KINDS = ("gap", "nan", "repeated", "backwards")
+#: What was done about a defect.
+EVENT_ACTIONS = ("interpolated", "split", "averaged", "dropped")
+#: Two chainages closer than this are the same [m].
+CHAINAGE_TOLERANCE = 1e-6
+#: Fewest samples of a piece kept; a shorter one is dropped [-].
+MIN_PIECE_SAMPLES = 4
+#: Rows whose median chainage step is the spacing when none is given [-].
+SPACING_ROWS = 10_000
+
+_TOL = CHAINAGE_TOLERANCE
+_ALLOWED_FILE = "a CSV file with columns chainage [m], height [m]"
+_ON_GAP = ("interpolate", "split")
+_REPEATED = ("average", "error")
+_BACKWARDS = ("error", "split", "drop")
+
+
+def _m(value: float) -> str:
+    """A length [m] for a message: up to 10 significant digits, no unit."""
+    return f"{value:.10g}"
+
+
+@dataclass(frozen=True)
+class GeometryEvent:
+    """One defect of a recording and what was done about it.
+
+    Attributes
+    ----------
+    kind : str
+        The defect: "gap" (the chainage jumps by more than 1.5 spacings, or
+        a stretch left too short for a piece), "nan" (a run of empty or nan
+        heights), "repeated" (the same chainage again) or "backwards" (the
+        chainage decreases).
+    chainage : float
+        Where it starts [m]: for a gap or a dropout the last good sample
+        before it (the first missing one for a dropout at the start of a
+        piece), for a repeated sample its chainage, for backwards samples
+        dropped the lowest of them, for a backwards split where the new
+        piece starts, for a short stretch dropped its first sample.
+    length : float
+        Its length along the track [m]: from the good sample before to the
+        good sample after, the span of the samples dropped, how far the
+        chainage went back (a split), 0 for a repeated sample.
+    line : int
+        The file line where it was found, 1-based, counting comment lines
+        [-].
+    action : str
+        "interpolated" (bridged by a straight line), "split" (a new piece
+        starts), "averaged" (the heights at one chainage averaged) or
+        "dropped" (the samples are in no piece).
+    """
+
+    kind: str
+    chainage: float
+    length: float
+    line: int
+    action: str
+
+    def __post_init__(self) -> None:
+        if self.kind not in EVENT_KINDS:
+            raise InputError(f"geometry event kind={self.kind!r} is invalid; "
+                             f"allowed: {', '.join(EVENT_KINDS)}")
+        if self.action not in EVENT_ACTIONS:
+            raise InputError(f"geometry event action={self.action!r} is invalid; "
+                             f"allowed: {', '.join(EVENT_ACTIONS)}")
+        object.__setattr__(self, "chainage", float(self.chainage))
+        object.__setattr__(self, "length", float(self.length))
+        object.__setattr__(self, "line", int(self.line))
+
+    def describe(self) -> str:
+        """One sentence for a report, lengths and chainages in metres [m]."""
+        at, size, line = _m(self.chainage), _m(self.length), self.line
+        done = {"interpolated": "bridged by linear interpolation",
+                "split": "the geometry is split there into two pieces"}
+        key = (self.kind, self.action)
+        if self.kind in ("gap", "nan") and self.action in done:
+            what = "Gap" if self.kind == "gap" else "Dropout (empty or nan heights)"
+            return (f"{what} of {size} m from chainage {at} m (line {line}): "
+                    f"{done[self.action]}.")
+        if key == ("gap", "dropped"):
+            return (f"Stretch of {size} m from chainage {at} m (line {line}) cut "
+                    f"off by defects: fewer than {MIN_PIECE_SAMPLES} samples, "
+                    "dropped.")
+        if key == ("nan", "dropped"):
+            return (f"Dropout (empty or nan heights) of {size} m from chainage "
+                    f"{at} m (line {line}) at the start or end of a piece: dropped.")
+        if key == ("repeated", "averaged"):
+            return (f"Repeated chainage {at} m (line {line}): the heights "
+                    "recorded there averaged.")
+        if key == ("backwards", "dropped"):
+            return (f"Chainage going back (line {line}): the samples over "
+                    f"{size} m from chainage {at} m, recorded again, dropped.")
+        if key == ("backwards", "split"):
+            return (f"Chainage going back by {size} m to {at} m (line {line}): "
+                    "a new piece starts there.")
+        return (f"{self.kind} of {size} m at chainage {at} m (line {line}): "
+                f"{self.action}.")
+
+
+@dataclass(frozen=True, eq=False)
+class GeometryPiece:
+    """One continuous stretch of measured geometry, uniformly resampled.
+
+    Two pieces are equal when their start, spacing and heights are.
+
+    Attributes
+    ----------
+    start : float
+        Chainage of the first sample [m].
+    spacing : float
+        Sample spacing, > 0 [m].
+    height : numpy.ndarray
+        Rail height at chainage ``start + k * spacing``, positive upward,
+        read-only [m].
+    """
+
+    start: float
+    spacing: float
+    height: np.ndarray
+
+    def __post_init__(self) -> None:
+        z = np.array(self.height, dtype=float)
+        if z.ndim != 1:
+            raise InputError(f"geometry piece heights must be 1-D, got shape "
+                             f"{z.shape}")
+        if not (math.isfinite(self.spacing) and self.spacing > 0):
+            raise InputError(f"geometry piece spacing={self.spacing!r} m is "
+                             "invalid; allowed: > 0 m")
+        z.setflags(write=False)
+        object.__setattr__(self, "start", float(self.start))
+        object.__setattr__(self, "spacing", float(self.spacing))
+        object.__setattr__(self, "height", z)
+
+    def __eq__(self, other) -> bool:
+        """Same start and spacing [m], the same heights [m] exactly."""
+        if not isinstance(other, GeometryPiece):
+            return NotImplemented
+        return (self.start == other.start and self.spacing == other.spacing
+                and np.array_equal(self.height, other.height))
+
+    __hash__ = None
+
+    @property
+    def length(self) -> float:
+        """Length from the first to the last sample [m]."""
+        return max(self.height.size - 1, 0) * self.spacing
+
+    @property
+    def end(self) -> float:
+        """Chainage of the last sample [m]."""
+        return self.start + self.length
+
+    @property
+    def chainage(self) -> np.ndarray:
+        """Chainage of every sample, ``start + k * spacing`` [m]."""
+        return self.start + np.arange(self.height.size) * self.spacing
+
+    def profile(self) -> TrackProfile:
+        """The piece as a :class:`~.profile.TrackProfile`, distance from 0 [m].
+
+        Distance 0 is the piece's ``start``; the description gives its
+        chainage range [m].
+        """
+        return TrackProfile(np.arange(self.height.size) * self.spacing,
+                            self.height,
+                            f"measured track geometry, chainage "
+                            f"{_m(self.start)} m to {_m(self.end)} m")
+
+
+@dataclass(frozen=True)
+class MeasuredGeometry:
+    """The measured geometry of a line: its pieces and the defects found.
+
+    Attributes
+    ----------
+    path : pathlib.Path
+        The file read.
+    pieces : tuple of GeometryPiece
+        The continuous stretches, in file order (chainage order unless the
+        chainage went back and ``backwards="split"``), one spacing [m].
+    events : tuple of GeometryEvent
+        Every defect found, in chainage order (ties in file order) [m].
+    """
+
+    path: Path
+    pieces: tuple[GeometryPiece, ...]
+    events: tuple[GeometryEvent, ...]
+
+    def summary(self) -> str:
+        """Several lines of text: the pieces' chainage ranges, each event [m]."""
+        total = sum(piece.length for piece in self.pieces)
+        spacing = (f" at {_m(self.pieces[0].spacing)} m spacing"
+                   if self.pieces else "")
+        lines = [f"Measured track geometry {self.path}: {len(self.pieces)} "
+                 f"piece(s), {_m(total)} m of track{spacing}; "
+                 f"{len(self.events)} defect(s)."]
+        for number, piece in enumerate(self.pieces, start=1):
+            lines.append(f"Piece {number}: chainage {_m(piece.start)} m to "
+                         f"{_m(piece.end)} m ({_m(piece.length)} m, "
+                         f"{piece.height.size} samples).")
+        if self.events:
+            lines.append("Defects:")
+            lines.extend(f"- {event.describe()}" for event in self.events)
+        else:
+            lines.append("No defects found.")
+        return "\n".join(lines)
+
+
+def _choice(name: str, value, allowed: tuple[str, ...]) -> str:
+    """``value`` if it is one of ``allowed``, else an InputError naming them [-]."""
+    if not (isinstance(value, str) and value in allowed):
+        raise InputError(f"{name}={value!r} is invalid; allowed: "
+                         + " or ".join(repr(a) for a in allowed))
+    return value
+
+
+def _length(name: str, value, rule: str) -> float:
+    """A length option, SI number or "<number> <unit>", in metres [m]."""
+    try:
+        return parse_quantity(value, "m", name)
+    except UnitError as error:
+        raise InputError(f"{error}; allowed: {rule}") from None
+
+
+@dataclass(frozen=True)
+class _Options:
+    """The checked options of :func:`read_geometry` (lengths [m])."""
+
+    spacing: float | None
+    max_gap: float
+    on_gap: str
+    repeated: str
+    backwards: str
+    chunk_rows: int
+
+
+def _check_options(spacing, max_gap, on_gap, repeated, backwards,
+                   chunk_rows) -> _Options:
+    """The options of :func:`read_geometry`, checked (lengths [m])."""
+    on_gap = _choice("on_gap", on_gap, _ON_GAP)
+    repeated = _choice("repeated", repeated, _REPEATED)
+    backwards = _choice("backwards", backwards, _BACKWARDS)
+    gap_rule = "a length >= 0 m, e.g. '5 m'"
+    gap = _length("max_gap", max_gap, gap_rule)
+    if gap < 0:
+        raise InputError(f"max_gap={_m(gap)} m is invalid; allowed: {gap_rule}")
+    if spacing is not None:
+        rule = "a length > 0 m, e.g. '0.25 m', or None for the recording's own"
+        value = _length("spacing", spacing, rule)
+        if value <= 0:
+            raise InputError(f"spacing={_m(value)} m is invalid; allowed: {rule}")
+        spacing = value
+    if (isinstance(chunk_rows, bool) or not isinstance(chunk_rows, int | np.integer)
+            or chunk_rows < 1):
+        raise InputError(f"chunk_rows={chunk_rows!r} is invalid; allowed: a whole "
+                         "number >= 1")
+    return _Options(spacing, gap, on_gap, repeated, backwards, int(chunk_rows))
+
+
+class _Piece:
+    """A piece being built: resampled as good samples arrive (chainage [m])."""
+
+    def __init__(self, chainage: float, height: float, line: int,
+                 spacing: float) -> None:
+        self.start, self.line, self.spacing = chainage, line, spacing
+        self.last_c, self.last_z = chainage, height
+        self.parts = [np.array([height])]
+        self.next = 1  # index k of the next grid point, start + k * spacing
+
+    def extend(self, chainage: np.ndarray, height: np.ndarray) -> None:
+        """Add good samples past the last one [m]; emit the grid points they reach."""
+        top = float(chainage[-1])
+        last = int(math.floor((top - self.start) / self.spacing)) + 1
+        if last >= self.next:
+            x = self.start + np.arange(self.next, last + 1) * self.spacing
+            x = x[x <= top]  # increasing, so a prefix
+            if x.size:
+                # np.interp uses only the two samples around each point, so a
+                # point's value does not depend on how the samples came in.
+                self.parts.append(np.interp(
+                    x, np.concatenate(([self.last_c], chainage)),
+                    np.concatenate(([self.last_z], height))))
+                self.next += x.size
+        self.last_c, self.last_z = top, float(height[-1])
+
+    def finish(self) -> np.ndarray:
+        """The heights on the grid [m]; a point within 1e-6 m past the end kept."""
+        if self.start + self.next * self.spacing <= self.last_c + _TOL:
+            self.parts.append(np.array([self.last_z]))
+            self.next += 1
+        return np.concatenate(self.parts)
+
+
+class _Reader:
+    """The state of one :func:`read_geometry` call, carried across chunks [m]."""
+
+    def __init__(self, path: Path, options: _Options) -> None:
+        self.path, self.options = path, options
+        self.spacing = options.spacing
+        self.limit = math.nan  # longest regular step, 1.5 spacings [m]
+        self.line = 0  # the file line last read
+        self.columns: tuple[int, int] = (0, 0)
+        self.names: tuple[str, str] = ("chainage", "height")
+        self.scales: tuple[float, float] = (1.0, 1.0)
+        self.rows = 0
+        self.good = 0
+        self.prev_c: float | None = None  # chainage of the last sample kept
+        self.piece: _Piece | None = None  # None: no good sample yet
+        self.nan_run: list | None = None  # [line, first chainage, last chainage]
+        self.drop: list | None = None  # [line, lowest, highest chainage]
+        self.pieces: list[GeometryPiece] = []
+        self.events: list[GeometryEvent] = []
+
+    # -- reading -----------------------------------------------------------
+
+    def _lines(self, handle):
+        """The file's lines but comments, counting them all in ``self.line`` [-]."""
+        for number, text in enumerate(handle, start=1):
+            self.line = number
+            if "\x00" in text:
+                raise InputError(f"{self.path}: line {number}: a NUL byte, not a "
+                                 f"text file; allowed: {_ALLOWED_FILE}")
+            if not text.lstrip().startswith("#"):
+                yield text
+
+    def records(self, handle):
+        """(chainage [m], height [m] or nan, line) of every data row, in order."""
+        reader = csv.reader(self._lines(handle))
+        header = False
+        while True:
+            try:
+                row = next(reader)
+            except StopIteration:
+                break
+            except csv.Error as error:
+                raise InputError(f"{self.path}: line {self.line}: {error}; "
+                                 f"allowed: {_ALLOWED_FILE}") from None
+            if not (row and row[0].strip()) and not any(c.strip() for c in row):
+                continue  # a blank line
+            if not header:
+                self._header(row)
+                header = True
+                continue
+            self.rows += 1
+            yield self._record(row)
+        if not header:
+            raise InputError(f"{self.path}: empty track geometry file; allowed: "
+                             f"{_ALLOWED_FILE}")
+
+    def _header(self, row: list[str]) -> None:
+        """Find the columns and their units (scales to [m]) in the header row."""
+        names = [cell.split("[")[0].strip().lower() for cell in row]
+        where = f"{self.path}: line {self.line}"
+        found = [name for name in ("chainage", "distance") if name in names]
+        if len(found) > 1:
+            raise InputError(f"{where}: both columns 'chainage' and 'distance'; "
+                             "allowed: one of them")
+        if not found or "height" not in names:
+            missing = "height" if found else "chainage"
+            raise InputError(f"{where}: missing column {missing!r}; found columns "
+                             f"{names}; allowed header: chainage [m], height [m] "
+                             "(or distance for chainage)")
+        columns, scales = [], []
+        for name in (found[0], "height"):
+            index = names.index(name)
+            _, bracket, unit = row[index].partition("[")
+            unit = unit.split("]")[0].strip() if bracket else "m"
+            try:
+                scales.append(parse_quantity(f"1 {unit}", "m",
+                                             f"{where}: column {name}"))
+            except UnitError as error:
+                raise InputError(f"{error}; allowed: a length unit in brackets, "
+                                 "e.g. chainage [km], height [mm]") from None
+            columns.append(index)
+        self.columns, self.scales = tuple(columns), tuple(scales)
+        self.names = (found[0], "height")
+
+    def _record(self, row: list[str]) -> tuple[float, float, int]:
+        """One data row: chainage [m], height [m] (nan for a dropout), line."""
+        (ci, hi), (cs, hs) = self.columns, self.scales
+        try:
+            chainage, cell = float(row[ci]), row[hi].strip()
+        except (ValueError, IndexError):
+            chainage, cell = math.nan, ""
+        if not math.isfinite(chainage):
+            self._bad(row, 0)
+        if not cell or cell.lower() in ("nan", "+nan", "-nan"):
+            return chainage * cs, math.nan, self.line
+        try:
+            height = float(cell)
+        except ValueError:
+            height = math.inf
+        if not math.isfinite(height):
+            self._bad(row, 1)
+        return chainage * cs, height * hs, self.line
+
+    def _bad(self, row: list[str], column: int) -> None:
+        """Raise the InputError for a bad chainage (0) or height (1) cell [-]."""
+        where = f"{self.path}: line {self.line}"
+        for index, name in zip(self.columns, self.names, strict=True):
+            if index >= len(row):
+                raise InputError(f"{where}: column {name!r} is missing; allowed: "
+                                 "a value in every column of the header")
+        cell = row[self.columns[column]].strip()
+        rule = ("a finite number" if column == 0 else
+                "a finite number, or empty or nan for a dropout")
+        raise InputError(f"{where}: column {self.names[column]!r}: {cell!r} is not "
+                         f"a number; allowed: {rule}")
+
+    def _estimate_spacing(self, head: list) -> float:
+        """The median positive chainage step of the first rows [m]."""
+        if not head:
+            raise InputError(f"{self.path}: no samples after the header; allowed: "
+                             f"{_ALLOWED_FILE}")
+        steps = np.diff([record[0] for record in head])
+        steps = steps[steps > _TOL]
+        if not steps.size:
+            raise InputError(f"{self.path}: cannot tell the spacing, the chainage "
+                             f"does not increase in the first {len(head)} rows; "
+                             "allowed: spacing given, e.g. spacing='0.25 m'")
+        return float(f"{np.median(steps):.10g}")
+
+    def read(self, handle) -> MeasuredGeometry:
+        """Read, repair and resample the whole file, chunk by chunk [m]."""
+        records = self.records(handle)
+        if self.spacing is None:
+            head = list(itertools.islice(records, SPACING_ROWS))
+            self.spacing = self._estimate_spacing(head)
+            records = itertools.chain(head, records)
+        self.limit = 1.5 * self.spacing
+        carry = np.empty((0, 3))
+        size = self.options.chunk_rows
+        while True:
+            block = list(itertools.islice(records, size))
+            final = len(block) < size
+            data = np.concatenate((carry, np.array(block, dtype=float)
+                                   .reshape(-1, 3)))
+            carry = self._chunk(data, final) if data.size else carry
+            if final:
+                break
+        self._finish()
+        return MeasuredGeometry(self.path, tuple(self.pieces), tuple(
+            sorted(self.events, key=lambda e: (e.chainage, e.line))))
+
+    # -- processing --------------------------------------------------------
+
+    def _chunk(self, data: np.ndarray, final: bool) -> np.ndarray:
+        """Process one block of rows [m]; returns the rows carried to the next.
+
+        Rows of one chainage (within the tolerance) are one sample; the last
+        such group of a block may go on in the next, so it is carried over
+        unless the block is the last.
+        """
+        c, z, line = data[:, 0], data[:, 1], data[:, 2].astype(np.int64)
+        new = np.ones(c.size, dtype=bool)
+        new[1:] = np.abs(np.diff(c)) > _TOL
+        starts = np.flatnonzero(new)
+        carry, stop = np.empty((0, 3)), c.size
+        if not final:
+            stop = int(starts[-1])
+            carry, starts = data[stop:], starts[:-1]
+            if not starts.size:
+                return carry
+        gc, gz, gline = c[starts], z[starts].copy(), line[starts]
+        grep = np.zeros(starts.size, dtype=np.int64)
+        sizes = np.diff(np.append(starts, stop))
+        for g in np.flatnonzero(sizes > 1):  # repeated chainages: rare
+            first = starts[g]
+            values = z[first:first + sizes[g]]
+            values = values[~np.isnan(values)]
+            gz[g] = math.fsum(values.tolist()) / values.size if values.size \
+                else math.nan
+            grep[g] = line[first + 1]
+        self._groups(gc, gz, gline, grep)
+        return carry
+
+    def _normal(self) -> bool:
+        """In a piece, nothing open: a step <= 1.5 spacings just extends it [m]."""
+        return self.piece is not None and self.nan_run is None and self.drop is None
+
+    def _groups(self, gc, gz, gline, grep) -> None:
+        """Take a block's samples [m] in order, the regular ones as blocks."""
+        n = gc.size
+        before = np.empty(n)
+        before[0] = math.nan if self.prev_c is None else self.prev_c
+        before[1:] = gc[:-1]
+        step = gc - before
+        regular = ((step > _TOL) & (step <= self.limit) & ~np.isnan(gz)
+                   & (grep == 0))
+        irregular = np.flatnonzero(~regular)
+        i = 0
+        while i < n:
+            if self._normal():
+                j = irregular[np.searchsorted(irregular, i)] \
+                    if irregular.size and irregular[-1] >= i else n
+                if j > i:
+                    self.piece.extend(gc[i:j], gz[i:j])
+                    self.prev_c = float(gc[j - 1])
+                    self.good += j - i
+                    i = j
+                    continue
+            self._take(float(gc[i]), float(gz[i]), int(gline[i]), int(grep[i]))
+            i += 1
+
+    def _event(self, kind: str, chainage: float, length: float, line: int,
+               action: str) -> None:
+        """Record a defect at ``chainage`` over ``length`` [m]."""
+        self.events.append(GeometryEvent(kind, chainage, length, line, action))
+
+    def _take(self, c: float, z: float, line: int, repeat: int) -> None:
+        """Take one sample (chainage [m], height [m] or nan) that needs a look."""
+        options = self.options
+        if self.drop is not None:
+            if c - self.prev_c <= _TOL:  # not past the last sample kept yet
+                self.drop[1], self.drop[2] = min(self.drop[1], c), max(self.drop[2], c)
+                return
+            first, low, high = self.drop
+            self._event("backwards", low, high - low, first, "dropped")
+            self.drop = None
+        elif self.prev_c is not None and c - self.prev_c <= _TOL:
+            if options.backwards == "error":
+                raise InputError(
+                    f"{self.path}: line {line}: chainage goes back from "
+                    f"{_m(self.prev_c)} m to {_m(c)} m; allowed: increasing "
+                    "chainage, or backwards='split' or 'drop'")
+            if options.backwards == "drop":
+                self.drop = [line, c, c]
+                return
+            self._close()
+            self._event("backwards", c, self.prev_c - c, line, "split")
+        self.prev_c = c
+        if repeat:
+            if options.repeated == "error":
+                raise InputError(
+                    f"{self.path}: line {repeat}: chainage {_m(c)} m repeats the "
+                    "line before; allowed: one sample per chainage, or "
+                    "repeated='average'")
+            self._event("repeated", c, 0.0, repeat, "averaged")
+        if math.isnan(z):
+            if self.nan_run is None:
+                self.nan_run = [line, c, c]
+            else:
+                self.nan_run[2] = c
+            return
+        self.good += 1
+        piece = self.piece
+        if piece is None:
+            if self.nan_run is not None:
+                first, low, _ = self.nan_run
+                self._event("nan", low, c - low, first, "dropped")
+                self.nan_run = None
+            self.piece = _Piece(c, z, line, self.spacing)
+            return
+        span = c - piece.last_c
+        if self.nan_run is None and span <= self.limit:
+            piece.extend(np.array([c]), np.array([z]))
+            return
+        kind, first = ("nan", self.nan_run[0]) if self.nan_run else ("gap", line)
+        self.nan_run = None
+        if options.on_gap == "interpolate" and span <= options.max_gap + _TOL:
+            self._event(kind, piece.last_c, span, first, "interpolated")
+            piece.extend(np.array([c]), np.array([z]))
+        else:
+            self._event(kind, piece.last_c, span, first, "split")
+            self._close()
+            self.piece = _Piece(c, z, line, self.spacing)
+
+    def _close(self) -> None:
+        """End the current piece [m]: report a dropout at its end, keep or drop it."""
+        piece = self.piece
+        if self.nan_run is not None:
+            first, low, high = self.nan_run
+            start = low if piece is None else piece.last_c
+            self._event("nan", start, high - start, first, "dropped")
+            self.nan_run = None
+        if piece is None:
+            return
+        height = piece.finish()
+        if height.size >= MIN_PIECE_SAMPLES:
+            self.pieces.append(GeometryPiece(piece.start, self.spacing, height))
+        else:
+            self._event("gap", piece.start, piece.last_c - piece.start, piece.line,
+                        "dropped")
+        self.piece = None
+
+    def _finish(self) -> None:
+        """End of the file: close what is open; refuse a file with no piece [m]."""
+        if self.drop is not None:
+            first, low, high = self.drop
+            self._event("backwards", low, high - low, first, "dropped")
+            self.drop = None
+        self._close()
+        if not self.rows:
+            raise InputError(f"{self.path}: no samples after the header; allowed: "
+                             f"{_ALLOWED_FILE}")
+        if not self.good:
+            raise InputError(f"{self.path}: no good samples, every height is empty "
+                             "or nan; allowed: at least "
+                             f"{MIN_PIECE_SAMPLES} numbers in the height column")
+        if not self.pieces:
+            raise InputError(
+                f"{self.path}: no continuous stretch of at least "
+                f"{MIN_PIECE_SAMPLES} samples at {_m(self.spacing)} m spacing; "
+                "allowed: a file with at least that many samples between its "
+                "defects (a longer max_gap or on_gap='interpolate' bridges more)")
+
+
+def read_geometry(path: str | Path, spacing=None, max_gap="5 m",
+                  on_gap: str = "interpolate", repeated: str = "average",
+                  backwards: str = "error", chunk_rows: int = 100_000,
+                  max_bytes: int = MAX_PROFILE_BYTES) -> MeasuredGeometry:
+    """The measured geometry of a line from a CSV file, read in chunks, repaired.
+
+    The header names the columns "chainage" (or "distance") and "height",
+    each with a length unit in brackets or none (metres): "chainage [km]",
+    "height [mm]" are converted to metres. Lines starting with "#" are
+    comments; UTF-8 with or without a byte-order mark. The chainage may start
+    anywhere; an empty or "nan" height is a dropout. The file is parsed row
+    by row and processed ``chunk_rows`` rows at a time: the result does not
+    depend on ``chunk_rows``.
+
+    Each stretch without a split is resampled on chainage ``start + k *
+    spacing`` (``start`` its first good sample) by linear interpolation of
+    its good samples; a resampling coarser than the recording does not
+    filter it first. Defects, each reported as a :class:`GeometryEvent`:
+
+    - a gap, a step of more than 1.5 ``spacing``, and a dropout, a run of
+      empty or nan heights (from the good sample before it to the good one
+      after): bridged by a straight line if at most ``max_gap`` long and
+      ``on_gap="interpolate"``, else the piece ends before it and a new one
+      starts after it. A dropout at the start or end of a piece is dropped.
+    - rows of one chainage (within 1e-6 m), one after the other: averaged
+      into one sample (their empty or nan heights left out), or refused.
+    - chainage going back: refused (default), its samples dropped until the
+      chainage passes the last sample kept, or a new piece started at the
+      first sample that goes back (``"split"``: for a recording restarted at
+      an earlier chainage, not for one running backwards, which would make
+      pieces of one sample). Repeated rows among dropped ones are dropped
+      with them, not reported on their own.
+    - a piece left with fewer than 4 samples: dropped, reported as a "gap"
+      (it leaves a hole between the pieces) with action "dropped".
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The CSV file.
+    spacing : float or str, optional
+        Sample spacing of the pieces, > 0 [m] ("0.25 m"); by default the
+        median chainage step of the first 10 000 rows (whatever
+        ``chunk_rows``), rounded to 10 significant digits. Steps up to 1.5
+        spacings are regular: a finer spacing than the recording's makes
+        every step a gap.
+    max_gap : float or str
+        Longest gap or dropout bridged, >= 0 [m] ("5 m").
+    on_gap : str
+        "interpolate" (gaps up to ``max_gap`` bridged) or "split" (none).
+    repeated : str
+        "average" or "error".
+    backwards : str
+        "error", "drop" or "split".
+    chunk_rows : int
+        Rows processed at a time, >= 1 [-].
+    max_bytes : int
+        Largest file read [bytes] (see :data:`~.profile.MAX_PROFILE_BYTES`).
+
+    Returns
+    -------
+    MeasuredGeometry
+        The pieces in file order, the events in chainage order.
+
+    Raises
+    ------
+    InputError
+        For a bad option (naming it and what is allowed); a missing,
+        unreadable, non-regular, too large or binary file; a missing column
+        or a unit that is not a length; a cell that is not a number (naming
+        the line and the column); a repeated or backwards chainage that is
+        refused (naming the line); a file with no good samples or no stretch
+        of 4 samples. Every message is one line and names the file.
+    """
+    options = _check_options(spacing, max_gap, on_gap, repeated, backwards,
+                             chunk_rows)
+    path = check_input_file(path, "track geometry", _ALLOWED_FILE, max_bytes)
+    reader = _Reader(path, options)
+    try:
+        handle = path.open(newline="", encoding="utf-8-sig")
+    except OSError as error:
+        raise InputError(f"{path}: cannot read the track geometry: "
+                         f"{error.strerror}") from None
+    try:
+        with handle:
+            return reader.read(handle)
+    except UnicodeDecodeError:
+        raise InputError(f"{path}: not a text (UTF-8) file, undecodable bytes "
+                         f"after line {reader.line}; allowed: {_ALLOWED_FILE}"
+                         ) from None
