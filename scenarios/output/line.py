@@ -93,7 +93,11 @@ def chainage_figure(path: Path, survey) -> str:
     axes[3].set_ylabel("Cc$_z$(t), 5 s [m/s$^2$]")
     axes[3].grid(alpha=0.3)
     quality = np.array([r["quality_d1"] for r in rows]) * 1e3
-    axes[4].plot(0.5 * (start + end), quality, "k.", ms=3)
+    if contiguous:
+        axes[4].stairs(quality, np.concatenate([start[:1], end]), color="k",
+                       baseline=None)
+    else:
+        axes[4].plot(0.5 * (start + end), quality, "k.", ms=3)
     axes[4].set_ylabel("D1 level sd [mm]")
     axes[4].set_xlabel("chainage [km] (carbody centre)")
     axes[4].grid(alpha=0.3)

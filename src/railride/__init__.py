@@ -67,6 +67,10 @@ _LOCATIONS = {
     "vehicle_equations": "railride.vehicle.linear.equations",
     "acceleration_spectrum": "railride.vehicle.linear.frequency_domain",
     "simulate": "railride.vehicle.exudyn.simulation",
+    "simulate_segments": "railride.vehicle.exudyn.simulation",
+    "StreamedRide": "railride.vehicle.ride.streaming",
+    "read_timeseries": "railride.scenarios.output.store",
+    "read_geometry": "railride.vehicle.track.measured",
     "exudyn_modes": "railride.vehicle.exudyn.simulation",
     "VehicleResponse": "railride.vehicle.response",
     # the track
@@ -97,6 +101,7 @@ _LOCATIONS = {
     "parse_quantity": "railride.units",
     "RailrideError": "railride.errors",
     "InputError": "railride.errors",
+    "RailrideWarning": "railride.errors",
     "ScenarioError": "railride.errors",
     "UnitError": "railride.errors",
     "SimulationError": "railride.errors",

@@ -1,0 +1,191 @@
+"""Issue 13: a line run end to end, against the same run held in memory.
+
+The independent values: :func:`simulate` with the same segments and
+:func:`evaluate_ride` on the whole response in memory (the streamed run must
+give its rms, 0.4-10 Hz rms and maximum and N_MVZ to 1e-9: the same solver
+output, filters continued block by block, percentiles selected exactly); the
+D1 quality of a graded line against the grading (factor 4 between stretches
+0.5 and 2.0, within the scatter of 500 m sections); the measured geometry's
+pieces against the gap written into the file.
+"""
+
+import csv
+
+import numpy as np
+import pytest
+
+import railride
+from railride.errors import InputError
+from railride.scenarios.output.store import read_timeseries
+from railride.scenarios.run import line as line_run
+from railride.vehicle.exudyn.simulation import simulate
+from railride.vehicle.parameters import REFERENCE_COACH
+from railride.vehicle.ride.evaluation import evaluate_ride
+from railride.vehicle.track import synthesise
+
+pytestmark = pytest.mark.exudyn
+
+LINE = """
+[scenario]
+name = "line"
+kind = "line"
+description = "a short graded line"
+[secondary]
+variants = ["nonlinear"]
+[track]
+spectra = ["ore-b176-low"]
+{track}
+[run]
+speeds = ["160 km/h"]
+distance = "{distance}"
+time_step = "2 ms"
+output_step = "4 ms"
+run_in = "5 s"
+[line]
+section_length = "500 m"
+segment = "15 s"
+stretch_length = "1 km"
+stretch_scales = [0.5, 2.0]
+blend_length = "100 m"
+hot_spots = 3
+{line}
+"""
+
+
+def line_file(tmp_path, distance="2.5 km", track="", line=""):
+    path = tmp_path / "line.toml"
+    path.write_text(LINE.format(distance=distance, track=track, line=line))
+    return path
+
+
+@pytest.fixture(scope="module")
+def short_line(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("line")
+    scenario = railride.load_scenario(line_file(tmp))
+    survey = scenario.run(tmp / "results", "r1")
+    return scenario, survey
+
+
+def test_streamed_line_equals_the_run_in_memory(short_line):
+    scenario, survey = short_line
+    (piece,), _ = line_run.line_pieces(scenario)
+    response = simulate(REFERENCE_COACH, "nonlinear", piece.profile, 160 / 3.6,
+                        piece.distance / (160 / 3.6), 2e-3, 4e-3, segment=15.0)
+    metrics = evaluate_ride(response, run_in=5.0)
+    t = survey.totals
+    for point in ("centre", "front", "rear"):
+        assert t["rms"][point] == pytest.approx(metrics.rms[point], rel=1e-9)
+        assert t["rms_filtered"][point] == pytest.approx(metrics.rms_filtered[point],
+                                                         rel=1e-9)
+        assert t["max_filtered"][point] == pytest.approx(metrics.max_filtered[point],
+                                                         rel=1e-9)
+        assert t["n_mvz"][point] == pytest.approx(metrics.n_mvz[point], rel=1e-9)
+    assert t["n_mvz_blocks"] == metrics.n_mvz_blocks
+    assert t["duration"] == pytest.approx(metrics.duration)
+    # the stored series: the time exactly, the response as float32
+    stored = read_timeseries(survey.folder / "timeseries.h5")
+    np.testing.assert_array_equal(stored.index.to_numpy(), response.time)
+    np.testing.assert_allclose(stored["acceleration_centre [m/s^2]"],
+                               response.acceleration_centre, rtol=1e-6, atol=1e-9)
+    assert stored.attrs["scenario"] == "line"
+
+
+def test_sections_hot_spots_and_quality(short_line):
+    _, survey = short_line
+    rows = survey.sections
+    assert [r["section"] for r in rows] == list(range(len(rows)))
+    assert rows[0]["chainage_start"] == 0.0
+    worst = [max(r[f"max_filtered_{p}"] for p in ("centre", "front", "rear"))
+             for r in survey.hot_spots]
+    assert worst == sorted(worst, reverse=True) and len(worst) == 3
+    # sections 0-1 lie in the 0.5 stretch, 2-3 in the 2.0 one (blend 100 m)
+    good = np.mean([rows[k]["quality_d1"] for k in (0, 1)])
+    poor = np.mean([rows[k]["quality_d1"] for k in (2, 3)])
+    assert 2.5 < poor / good < 6.0  # graded x4; 500 m sections scatter
+    # every section a hot spot is in the table too, and the figure exists
+    with (survey.folder / "sections.csv").open() as handle:
+        table = list(csv.DictReader(handle))
+    assert len(table) == len(rows) and "quality_d1 [m]" in table[0]
+    assert (survey.folder / "chainage.png").stat().st_size > 10_000
+    assert "Hot spots" in (survey.folder / "report.md").read_text()
+
+
+def test_an_interrupted_line_leaves_a_file_that_says_so(tmp_path, monkeypatch):
+    from railride.vehicle.ride import streaming
+
+    calls = []
+    push = streaming.StreamedRide.push
+
+    def interrupt_third(self, accelerations):
+        calls.append(1)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return push(self, accelerations)
+
+    monkeypatch.setattr(streaming.StreamedRide, "push", interrupt_third)
+    scenario = railride.load_scenario(line_file(tmp_path))
+    with pytest.raises(KeyboardInterrupt):
+        scenario.run(tmp_path / "results", "cut")
+    kept = tmp_path / "results" / "line" / "cut.incomplete" / "timeseries.h5"
+    assert not (tmp_path / "results" / "line" / "cut").exists()
+    with pytest.raises(InputError, match="incomplete: the run stopped at t = 30 s"):
+        read_timeseries(kept)
+    with pytest.warns(railride.RailrideWarning, match="incomplete"):
+        partial = read_timeseries(kept, allow_incomplete=True)
+    assert partial.index[-1] == pytest.approx(30.0)  # two 15-s segments
+
+
+def _geometry_file(tmp_path, gap):
+    """A measured line from chainage 12 km: 1.6 km, a gap, 1.6 km more."""
+    profile = synthesise("ore-b176-low", 3300.0, seed=4)
+    s, z = profile.distance, profile.height
+    keep = (s < 1600.0) | (s >= 1600.0 + gap)
+    path = tmp_path / "geometry.csv"
+    with path.open("w") as handle:
+        handle.write("chainage [km],height [mm]\n")
+        for x, y in zip(s[keep], z[keep], strict=True):
+            handle.write(f"{(12000.0 + x) / 1e3:.6f},{y * 1e3:.6f}\n")
+    return path
+
+
+def test_a_measured_line_with_a_gap_runs_as_two_pieces(tmp_path):
+    path = _geometry_file(tmp_path, gap=50.0)
+    scenario = railride.load_scenario(line_file(
+        tmp_path, distance="20 km", track=f'profile_file = "{path.name}"',
+        line='max_gap = "5 m"'))
+    survey = scenario.run(tmp_path / "results", "m1")
+    (a0, a1), (b0, b1) = survey.pieces
+    assert a0 == pytest.approx(12000.0) and b0 == pytest.approx(13650.0)
+    assert any("Gap of 50" in e for e in survey.events)
+    for row in survey.sections:
+        centre = 0.5 * (row["chainage_start"] + row["chainage_end"])
+        assert a0 - 500 <= centre <= a1 or b0 - 500 <= centre <= b1
+    assert "geometry as measured" in (survey.folder / "report.md").read_text()
+    # interpolated instead, one piece
+    scenario = railride.load_scenario(line_file(
+        tmp_path, distance="20 km", track=f'profile_file = "{path.name}"',
+        line='max_gap = "60 m"'))
+    assert len(line_run.line_pieces(scenario)[0]) == 1
+
+
+@pytest.mark.parametrize(("change", "message"), [
+    ({"line": 'segment = "1 ms"'}, "segment=0.001 s; allowed: at least"),
+    ({"line": "hot_spots = 0"}, "hot_spots=0; allowed: 1 to 1000"),
+    ({"line": 'blend_length = "2 km"'}, "blend_length=2000"),
+    ({"track": 'model = "contact"'}, "rigid track only"),
+    ({"track": 'profile_file = "missing.csv"'}, "missing.csv: no such"),
+    ({"track": "seeds = [1, 2]"}, "runs one point, this one lists 2"),
+])
+def test_bad_line_scenarios_are_refused_in_one_line(tmp_path, change, message):
+    if "line" in change:  # duplicate keys are a TOML error: replace the default
+        key = change["line"].split(" =")[0]
+        text = LINE.replace(f"\n{key} =", f"\n#{key} =")
+        path = tmp_path / "line.toml"
+        path.write_text(text.format(distance="2 km", track="", line=change["line"]))
+    else:
+        path = line_file(tmp_path, **change)
+    scenario = railride.load_scenario(path)
+    with pytest.raises(InputError, match=message) as error:
+        scenario.validate()
+    assert "\n" not in str(error.value)
+    assert not (tmp_path / "results").exists()

@@ -1,0 +1,115 @@
+"""The HDF5 time-series store: round trip, and every damaged file refused.
+
+Issue 13: "a truncated or corrupt binary file is detected, never read as short
+data; a run interrupted midway leaves a file that says it is incomplete".
+"""
+
+import h5py
+import numpy as np
+import pytest
+
+import railride
+from railride.errors import InputError
+from railride.scenarios.output.store import TimeSeriesStore, read_timeseries
+
+
+def _write(path, segments=3, complete=True, n=5000):
+    rng = np.random.default_rng(0)
+    store = TimeSeriesStore(path, {"time": "s", "acceleration_centre": "m/s^2",
+                                   "filtered_centre": "m/s^2"},
+                            {"scenario": "s", "speed [m/s]": 44.4},
+                            double=["time", "filtered_centre"])
+    written = []
+    for k in range(segments):
+        t = (k * n + np.arange(n)) * 4e-3
+        a = rng.standard_normal(n)
+        store.append({"time": t, "acceleration_centre": a, "filtered_centre": a})
+        written.append((t, a))
+    store.close(complete=complete, interrupted_at=None if complete else t[-1])
+    return written
+
+
+def test_round_trip_with_units_and_metadata(tmp_path):
+    path = tmp_path / "t.h5"
+    written = _write(path)
+    table = read_timeseries(path)
+    t = np.concatenate([w[0] for w in written])
+    a = np.concatenate([w[1] for w in written])
+    np.testing.assert_array_equal(table.index.to_numpy(), t)
+    np.testing.assert_array_equal(table["filtered_centre [m/s^2]"], a)  # float64
+    np.testing.assert_allclose(table["acceleration_centre [m/s^2]"], a, rtol=1e-7)
+    assert table.attrs == {"scenario": "s", "speed [m/s]": 44.4}
+    # one line of h5py opens it too
+    with h5py.File(path) as handle:
+        assert handle["timeseries/time"].attrs["unit"] == "s"
+        assert handle.attrs["complete"]
+
+
+def test_an_incomplete_file_says_so(tmp_path):
+    path = tmp_path / "t.h5"
+    _write(path, segments=2, complete=False)
+    with pytest.raises(InputError, match="incomplete: the run stopped at t = 39.996 s "
+                       "after 10000 samples"):
+        read_timeseries(path)
+    with pytest.warns(railride.RailrideWarning):
+        assert len(read_timeseries(path, allow_incomplete=True)) == 10000
+
+
+def test_a_truncated_file_is_refused(tmp_path):
+    path = tmp_path / "t.h5"
+    _write(path)
+    data = path.read_bytes()
+    path.write_bytes(data[: len(data) // 2])
+    with pytest.raises(InputError, match="truncated or corrupt"):
+        read_timeseries(path)
+
+
+def test_a_corrupt_chunk_fails_its_checksum(tmp_path):
+    path = tmp_path / "t.h5"
+    _write(path)
+    with h5py.File(path) as handle:
+        offset = handle["timeseries/filtered_centre"].id.get_chunk_info(0).byte_offset
+    data = bytearray(path.read_bytes())
+    for i in range(offset + 100, offset + 140):
+        data[i] ^= 0xFF
+    path.write_bytes(bytes(data))
+    with pytest.raises(InputError, match="corrupt"):
+        read_timeseries(path)
+
+
+def test_a_file_shorter_than_it_says_is_refused(tmp_path):
+    path = tmp_path / "t.h5"
+    _write(path)
+    with h5py.File(path, "a") as handle:
+        handle["timeseries/acceleration_centre"].resize((100,))
+    with pytest.raises(InputError, match="holds 100 of 15000 samples"):
+        read_timeseries(path)
+
+
+def test_not_hdf5_and_not_railride(tmp_path):
+    text = tmp_path / "t.h5"
+    text.write_text("time,a\n0,1\n")
+    with pytest.raises(InputError, match="not a readable HDF5 file"):
+        read_timeseries(text)
+    other = tmp_path / "o.h5"
+    with h5py.File(other, "w") as handle:
+        handle["x"] = [1.0]
+    with pytest.raises(InputError, match="not a railride time series file"):
+        read_timeseries(other)
+    with pytest.raises(InputError, match="no such time series file"):
+        read_timeseries(tmp_path / "none.h5")
+
+
+def test_nothing_is_overwritten_and_segments_are_checked(tmp_path):
+    path = tmp_path / "t.h5"
+    _write(path)
+    before = path.read_bytes()
+    with pytest.raises(InputError, match="cannot create"):
+        TimeSeriesStore(path, {"time": "s"}, {})
+    assert path.read_bytes() == before
+    store = TimeSeriesStore(tmp_path / "u.h5", {"time": "s", "a": "m"}, {})
+    with pytest.raises(InputError, match="every column of the store"):
+        store.append({"time": np.zeros(3), "a": np.zeros(2)})
+    with pytest.raises(InputError, match="every column of the store"):
+        store.append({"time": np.zeros(3)})
+    store.close(complete=False)
