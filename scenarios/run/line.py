@@ -122,7 +122,7 @@ def check_line(scenario: Scenario, max_memory: int, results=None) -> str:
         For more than one grid point, a flexible track, bad [line] values, a
         geometry file that cannot be read, or an estimate above the limits.
     """
-    from ...vehicle.track.line import quality_envelope
+    from ...vehicle.track.line import check_grading
 
     points = grid(scenario)
     where = scenario.path
@@ -138,8 +138,8 @@ def check_line(scenario: Scenario, max_memory: int, results=None) -> str:
     run = values["run"]
     try:
         _check_line_values(line, run)
-        quality_envelope([0.0], line["stretch_length"], line["stretch_scales"],
-                         line["blend_length"])
+        check_grading(line["stretch_length"], line["stretch_scales"],
+                      line["blend_length"])
         coach = coach_parameters(values)
         secondary = secondary_variant(values["secondary"], points[0].variant)
         if secondary.is_linear:
@@ -196,6 +196,7 @@ def line_pieces(scenario: Scenario, profiles: bool = True):
         length = run["distance"]
         profile = _synthesised(track, line, point, length) if profiles else None
         return [LinePiece(profile, 0.0, length)], []
+    from ...vehicle.track.line import WindowedProfile
     from ...vehicle.track.measured import read_geometry
 
     geometry = read_geometry(path, spacing=track["spacing"], max_gap=line["max_gap"],
@@ -210,8 +211,10 @@ def line_pieces(scenario: Scenario, profiles: bool = True):
             events.append(f"piece at {piece.start:.1f} m ({piece.length:.1f} m) is "
                           f"shorter than the {rated:.0f} m a rated run needs; not run")
             continue
-        profile = (piece.profile().ramped(min(track["ramp_length"], piece.length))
-                   if profiles else None)
+        profile = WindowedProfile.from_samples(
+            piece.height, piece.spacing, f"measured track geometry, chainage "
+            f"{piece.start:.1f} m to {piece.end:.1f} m",
+            min(track["ramp_length"], piece.length)) if profiles else None
         pieces.append(LinePiece(profile, piece.start, distance))
         left -= distance
         if left <= rated:
@@ -223,15 +226,12 @@ def line_pieces(scenario: Scenario, profiles: bool = True):
 
 
 def _synthesised(track: Mapping, line: Mapping, point, length: float):
-    from ...vehicle.track import synthesise
     from ...vehicle.track.line import graded_line
 
-    band = (track["band_min"], track["band_max"])
-    profile = synthesise(point.spectrum, max(length + PROFILE_MARGIN, band[1]),
-                         point.seed, band, track["spacing"])
-    graded = graded_line(profile, line["stretch_length"], line["stretch_scales"],
-                         line["blend_length"])
-    return graded.ramped(min(track["ramp_length"], graded.length))
+    return graded_line(point.spectrum, length + PROFILE_MARGIN, point.seed,
+                       (track["band_min"], track["band_max"]), track["spacing"],
+                       line["stretch_length"], line["stretch_scales"],
+                       line["blend_length"], track["ramp_length"])
 
 
 def run_line(scenario: Scenario, results: str | Path | None = "results",
@@ -268,7 +268,7 @@ def _survey(scenario: Scenario, out: Path, progress: bool) -> LineSurvey:
     """Simulate, store and rate every piece; the survey without wall time."""
     from ...vehicle.exudyn.simulation import simulate_segments
     from ...vehicle.ride.streaming import StreamedRide, line_totals
-    from ...vehicle.track.quality import band_passed_level
+    from ...vehicle.track.line import band_sd
     from ..output.store import TimeSeriesStore
 
     values = scenario.values
@@ -325,13 +325,10 @@ def _survey(scenario: Scenario, out: Path, progress: bool) -> LineSurvey:
                 bar.step(f"{done / 1e3:.1f} of {total / 1e3:.1f} km")
             ride.finish()
             rides.append((ride, first_row, first_row + ride.received))
-            level = band_passed_level(piece.profile, "D1")
-            chainage = piece.chainage + piece.profile.distance
             for record in ride.sections:
-                inside = (chainage >= record.start) & (chainage < record.end)
-                rows.append({"piece": index, **record.row(), "quality_d1":
-                             float(np.std(level[inside])) if inside.any()
-                             else math.nan})
+                rows.append({"piece": index, **record.row(), "quality_d1": band_sd(
+                    piece.profile, record.start - piece.chainage,
+                    record.end - piece.chainage, "D1")})
 
         def stored(i, p):
             ride, first, last = rides[i]
