@@ -1,8 +1,8 @@
 """Running the coach in Exudyn: sensors, hooks, the solve, the response.
 
 :func:`simulate_segments` builds the coach (:func:`~.coach.build_coach`),
-installs the post-step hook (the element commit, the rail input of the next
-step, the outputs, progress), solves with generalized-alpha at a fixed step,
+adds the sensors, installs the post-step hook (the element commit, the rail
+input of the next step, progress), solves with generalized-alpha at a fixed step,
 segment by segment, and reads each segment's response out as a
 :class:`~railride.vehicle.response.VehicleResponse`; :func:`simulate` joins
 them.
@@ -14,7 +14,9 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator
 
+import exudyn as exu
 import numpy as np
+from exudyn.itemInterface import SensorNode, SensorObject
 
 from ... import interrupts
 from ...errors import SimulationError
@@ -33,11 +35,12 @@ from ..secondary import SecondarySuspension, as_secondary
 from ..track import TrackProfile
 from ..track.structure import RIGID, TrackModel
 from .coach import CoachModel, build_coach
-from .connector import coordinate_indices
 from .solver import NEWTON_TOLERANCE, SegmentedSolve, release, solver_settings
 from .wheels import wheel_irregularity, wheel_outputs
 
 __all__ = ["simulate", "simulate_segments", "exudyn_modes"]
+
+_OUT = exu.OutputVariableType
 
 
 def simulate(
@@ -156,12 +159,12 @@ def simulate_segments(
         "segment", segment, Allowed("s"), "run") / timing.time_step)), 1)
     settings = solver_settings(
         timing.steps, timing.duration, spectral_radius, newton,
-        relative_tolerance=NEWTON_TOLERANCE,
+        sensor_period=timing.output_step, relative_tolerance=NEWTON_TOLERANCE,
         # the per-step input tables assume fixed steps
         adaptive_step=not (model.rail_inputs or model.contacts))
     try:
-        recorder = _Recorder(model.mbs, timing)
-        _install_hooks(model, progress, recorder)
+        outputs = _Outputs(model)
+        _install_hooks(model, progress)
         model.mbs.Assemble()
         with SegmentedSolve(model.mbs, settings) as solver:
             for first in range(0, timing.steps, per_segment):
@@ -177,46 +180,77 @@ def simulate_segments(
                         f"{timing.speed * failed_at:.1f} m), time_step "
                         f"{timing.time_step:g} s; try a smaller time_step, and check "
                         "the coach parameters for values far from a real vehicle")
-                if recorder.rows:  # a segment shorter than output_step may have none
-                    yield _collect(model, recorder)
+                data = outputs.take(solver)
+                if data["carbody"][0].size:  # a segment shorter than output_step
+                    yield _collect(model, data)  # may have no output time
     finally:
         release(model.system)
 
 
-class _Recorder:
-    """The system's coordinates at the output times of the current segment.
+def _add_sensors(model: CoachModel) -> dict[str, int]:
+    """Internal sensors of the carbody, bogies, wheelsets, track and linear elements."""
+    mbs = model.mbs
 
-    Read in the post-step hook at every step whose index is a multiple of
-    the output interval (Exudyn's sensors would keep the whole run); taken
-    and cleared once per segment.
+    def node_sensor(node, variable):
+        return mbs.AddSensor(SensorNode(nodeNumber=node, outputVariableType=variable,
+                                        storeInternal=True, writeToFile=False))
+
+    sensors = {"carbody": node_sensor(model.carbody_node, _OUT.Coordinates),
+               "carbody_tt": node_sensor(model.carbody_node, _OUT.Coordinates_tt)}
+    for i, node in enumerate(model.bogie_nodes):
+        sensors[f"bogie{i}"] = node_sensor(node, _OUT.Coordinates)
+        sensors[f"bogie{i}_t"] = node_sensor(node, _OUT.Coordinates_t)
+    for j, node in enumerate(model.wheelset_nodes):
+        sensors[f"wheelset{j}"] = node_sensor(node, _OUT.Coordinates)
+        sensors[f"wheelset{j}_t"] = node_sensor(node, _OUT.Coordinates_t)
+    for j, node in enumerate(model.track_nodes):
+        sensors[f"track{j}"] = node_sensor(node, _OUT.Coordinates)
+    if model.secondary.is_linear:
+        for name, number in model.element_objects:
+            for kind, variable in (("z", _OUT.Displacement), ("f", _OUT.Force)):
+                sensors[f"{name}:{kind}"] = mbs.AddSensor(SensorObject(
+                    objectNumber=number, outputVariableType=variable,
+                    storeInternal=True, writeToFile=False))
+    return sensors
+
+
+class _Outputs:
+    """The sensors' values of the segment just solved, then emptied.
+
+    Exudyn's sensors keep what they record (in C++, at every output time);
+    after each segment their values are read and the store emptied
+    (:meth:`~.solver.SegmentedSolve.empty_sensors`), so they hold one
+    segment. A solve writes its sensors once more at its start: the rows at
+    or before the previous segment's last output time, or off the grid of
+    output times (a segment ending between two), are dropped.
     """
 
-    def __init__(self, mbs, timing) -> None:
-        data = mbs.systemData
-        self.read = (data.GetODE2Coordinates, data.GetODE2Coordinates_t,
-                     data.GetODE2Coordinates_tt)
-        self.time_step = timing.time_step
-        self.every = timing.record_every
-        self.last = -1
-        self.rows: list[tuple] = []
+    def __init__(self, model: CoachModel) -> None:
+        self.mbs = model.mbs
+        self.sensors = _add_sensors(model)
+        self.after = -np.inf
+        self.output_step = model.timing.output_step
 
-    def __call__(self, t: float) -> None:
-        n = int(round(t / self.time_step))
-        if n % self.every == 0 and n > self.last:
-            self.last = n
-            self.rows.append((t, *(read() for read in self.read)))
+    def take(self, solver: SegmentedSolve) -> dict:
+        """Sensor name -> (time, values (n, k)) of the segment; empties them."""
+        out = {}
+        for name, number in self.sensors.items():
+            data = np.asarray(self.mbs.GetSensorStoredData(number)).reshape(
+                -1, 1 + np.size(self.mbs.GetSensorValues(number)))
+            k = data[:, 0] / self.output_step
+            data = data[(data[:, 0] > self.after + 1e-9)
+                        & (np.abs(k - np.round(k)) < 1e-6)]  # on the output grid
+            out[name] = (data[:, 0], data[:, 1:])
+        time = out["carbody"][0]
+        if time.size:
+            self.after = float(time[-1])
+        solver.empty_sensors(self.after)
+        return out
 
-    def take(self):
-        """(times, q, q_t, q_tt) since the last take, each (n, ...) arrays."""
-        time = np.array([row[0] for row in self.rows])
-        q, v, a = (np.array([row[k] for row in self.rows]) for k in (1, 2, 3))
-        self.rows = []
-        return time, q, v, a
 
-
-def _install_hooks(model: CoachModel, progress, recorder) -> None:
-    """One post-step function: commit, rail input, outputs, progress, Ctrl-C."""
-    hooks = [rail.advance for rail in model.rail_inputs] + [recorder]
+def _install_hooks(model: CoachModel, progress) -> None:
+    """One post-step function: commit, rail input, progress, Ctrl-C."""
+    hooks = [rail.advance for rail in model.rail_inputs]
     if progress is not None:
         every = max(model.timing.steps // 100, 1)
         duration = model.timing.duration
@@ -237,25 +271,16 @@ def _install_hooks(model: CoachModel, progress, recorder) -> None:
     model.connectors.install(chain=chain)
 
 
-def _collect(model: CoachModel, recorder: _Recorder) -> VehicleResponse:
-    """The response of the segment just solved, from the recorded coordinates."""
-    mbs = model.mbs
-    time, q, v, a = recorder.take()
-
-    def node(values, number, size):
-        first = mbs.GetNodeODE2Index(number)
-        return values[:, first:first + size]
-
-    carbody = node(q, model.carbody_node, 3)
-    carbody_tt = node(a, model.carbody_node, 3)
-    bogies = [node(q, n, 2) for n in model.bogie_nodes]
+def _collect(model: CoachModel, data: dict) -> VehicleResponse:
+    """The response of the segment just solved, from its sensor values."""
+    time, carbody = data["carbody"]
+    carbody_tt = data["carbody_tt"][1]
+    bogies = [data[f"bogie{i}"][1] for i in range(2)]
     modal = np.linalg.solve(carbody_matrices(model.params).transform, carbody.T).T
     names = [name for name, _ in model.element_objects]
     if model.secondary.is_linear:
-        k_el, c_el = model.secondary.kelvin_voigt(model.params)
-        pairs = [coordinate_indices(mbs, number) for _, number in model.element_objects]
-        z = np.array([q[:, i1] - q[:, i0] for i0, i1 in pairs])
-        f = k_el * z + c_el * np.array([v[:, i1] - v[:, i0] for i0, i1 in pairs])
+        z = np.array([data[f"{n}:z"][1][:, 0] for n in names])
+        f = np.array([data[f"{n}:f"][1][:, 0] for n in names])
     else:
         records = [model.connectors.record(n) for n in names]
         z = np.array([_on_times(r.time, r.z, time) for r in records])
@@ -263,12 +288,12 @@ def _collect(model: CoachModel, recorder: _Recorder) -> VehicleResponse:
         model.connectors.clear_records()
     wheels = ()
     if model.wheelset_nodes:
-        wheels = (np.array([node(q, n, 1)[:, 0] for n in model.wheelset_nodes]),
-                  np.array([node(v, n, 1)[:, 0] for n in model.wheelset_nodes]),
-                  np.array([node(q, n, 1)[:, 0] for n in model.track_nodes])
+        wheels = (np.array([data[f"wheelset{j}"][1][:, 0] for j in range(4)]),
+                  np.array([data[f"wheelset{j}_t"][1][:, 0] for j in range(4)]),
+                  np.array([data[f"track{j}"][1][:, 0] for j in range(4)])
                   if model.track_nodes else None)
     outputs = wheel_outputs(model, time, bogies,
-                            [node(v, n, 2) for n in model.bogie_nodes], *wheels)
+                            [data[f"bogie{i}_t"][1] for i in range(2)], *wheels)
     return VehicleResponse(
         time=time,
         acceleration_centre=carbody_tt[:, 2],

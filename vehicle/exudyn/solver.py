@@ -136,6 +136,17 @@ class SegmentedSolve:
                 self.solver.FinalizeSolver(self.mbs, self.settings)
             self._open = False
 
+    def empty_sensors(self, last_written: float) -> None:
+        """Empty the sensors' stored values; the next write follows ``last_written``.
+
+        Exudyn's solver output initialisation empties them; its record of
+        the last write time is set back, so the sensors go on writing on the
+        same grid of output times [s].
+        """
+        with _Quiet():
+            self.solver.InitializeSolverOutput(self.mbs, self.settings)
+        self.solver.output.lastSensorsWritten = float(last_written)
+
     def advance(self, end_time: float) -> float | None:
         """Solve on to ``end_time`` [s]; None, or the time the solver failed at."""
         it = self.solver.it
