@@ -144,7 +144,10 @@ class StepTable:
 
     def advance(self, t: float) -> None:
         """Load the input of the step after the one ending at ``t`` [s]."""
-        self.vector.SetVector(self.row(int(t / self.time_step + 1.5)))
+        # every step of a run: inline what row() does
+        i = int(t / self.time_step + 1.5) - self.first
+        rows = self.rows
+        self.vector.SetVector(rows[i] if i < len(rows) else rows[-1])
 
 
 class SymbolicRail(StepTable):
