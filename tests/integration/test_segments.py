@@ -94,3 +94,18 @@ def test_segments_yield_consecutive_parts_of_bounded_length():
     for before, after in zip(parts, parts[1:], strict=False):
         assert after.time[0] == pytest.approx(before.time[-1] + 4e-3)
     assert max(p.time.size for p in parts) <= 377  # 1.5 s at 4 ms, + t = 0
+
+
+def test_a_long_run_in_segments_keeps_every_output_time():
+    # 400 s at 4 ms (100 000 steps): the solver's time carries the round-off
+    # of its sum, and the sensors emptied after each segment must write on
+    # the same grid of output times; a missing sample raises (SimulationError)
+    # before it could shorten a run
+    profile = synthesise("ore-b176-low", 400.0 * SPEED + 100.0, seed=5).ramped(20.0)
+    one = simulation.simulate(REFERENCE_COACH, "linear", profile, SPEED, 400.0,
+                              time_step=4e-3, output_step=8e-3)
+    parts = simulation.simulate(REFERENCE_COACH, "linear", profile, SPEED, 400.0,
+                                time_step=4e-3, output_step=8e-3, segment=37.004)
+    assert parts.time.size == one.time.size == 50001
+    np.testing.assert_allclose(parts.time, np.arange(50001) * 8e-3, rtol=0, atol=1e-8)
+    assert _largest_difference(parts, one) < 5e-6

@@ -159,7 +159,7 @@ def simulate_segments(
         "segment", segment, Allowed("s"), "run") / timing.time_step)), 1)
     settings = solver_settings(
         timing.steps, timing.duration, spectral_radius, newton,
-        sensor_period=timing.output_step, relative_tolerance=NEWTON_TOLERANCE,
+        sensor_period=0.0, relative_tolerance=NEWTON_TOLERANCE,
         # the per-step input tables assume fixed steps
         adaptive_step=not (model.rail_inputs or model.contacts))
     try:
@@ -215,36 +215,48 @@ def _add_sensors(model: CoachModel) -> dict[str, int]:
 
 
 class _Outputs:
-    """The sensors' values of the segment just solved, then emptied.
+    """The sensors' values at the output times of the segment just solved.
 
-    Exudyn's sensors keep what they record (in C++, at every output time);
-    after each segment their values are read and the store emptied
+    Exudyn's sensors keep what they record (in C++). They write at every
+    step, and the rows of the steps whose index is a multiple of the output
+    interval are kept, at the exact times index x step: a sensor write
+    period of its own would compare the solver's summed time with sums of
+    the period, and their round-off makes it skip or shift writes in long
+    runs (measured: one step late now and then over 400 s). After each
+    segment the sensors are emptied
     (:meth:`~.solver.SegmentedSolve.empty_sensors`), so they hold one
-    segment. A solve writes its sensors once more at its start: the rows at
-    or before the previous segment's last output time, or off the grid of
-    output times (a segment ending between two), are dropped.
+    segment; a solve writes them once more at its start, a step already
+    seen.
     """
 
     def __init__(self, model: CoachModel) -> None:
         self.mbs = model.mbs
         self.sensors = _add_sensors(model)
-        self.after = -np.inf
-        self.output_step = model.timing.output_step
+        self.time_step = model.timing.time_step
+        self.every = model.timing.record_every
+        self.last = -1  # last step index taken
+        self.kept = -1  # last output step index
 
     def take(self, solver: SegmentedSolve) -> dict:
         """Sensor name -> (time, values (n, k)) of the segment; empties them."""
-        out = {}
+        out, steps = {}, None
         for name, number in self.sensors.items():
             data = np.asarray(self.mbs.GetSensorStoredData(number)).reshape(
                 -1, 1 + np.size(self.mbs.GetSensorValues(number)))
-            k = data[:, 0] / self.output_step
-            data = data[(data[:, 0] > self.after + 1e-9)
-                        & (np.abs(k - np.round(k)) < 1e-6)]  # on the output grid
-            out[name] = (data[:, 0], data[:, 1:])
-        time = out["carbody"][0]
-        if time.size:
-            self.after = float(time[-1])
-        solver.empty_sensors(self.after)
+            n = np.round(data[:, 0] / self.time_step).astype(np.int64)
+            keep = (n > self.last) & (n % self.every == 0)
+            steps = n[keep]
+            out[name] = (steps * self.time_step, data[keep, 1:])
+        if steps.size:
+            expected = np.arange(self.kept + self.every if self.kept >= 0 else 0,
+                                 steps[-1] + 1, self.every)
+            if not np.array_equal(steps, expected):
+                raise SimulationError(  # pragma: no cover - a bug, never silent
+                    f"output samples missing after t = {self.kept * self.time_step:g}"
+                    " s")
+            self.kept = int(steps[-1])
+        self.last = int(np.round(self.mbs.systemData.GetTime() / self.time_step))
+        solver.empty_sensors()
         return out
 
 

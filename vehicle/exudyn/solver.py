@@ -39,7 +39,7 @@ def solver_settings(steps: int, end_time: float, spectral_radius: float = 0.9,
     newton : str
         "modified" (Jacobian reused, Exudyn's default) or "full".
     sensor_period : float, optional
-        Sensor write period [s]; sensors off if None.
+        Sensor write period [s] (0: every step); sensors off if None.
     relative_tolerance : float, optional
         Newton relative tolerance [-]; Exudyn's default if None.
     adaptive_step : bool
@@ -136,16 +136,10 @@ class SegmentedSolve:
                 self.solver.FinalizeSolver(self.mbs, self.settings)
             self._open = False
 
-    def empty_sensors(self, last_written: float) -> None:
-        """Empty the sensors' stored values; the next write follows ``last_written``.
-
-        Exudyn's solver output initialisation empties them; its record of
-        the last write time is set back, so the sensors go on writing on the
-        same grid of output times [s].
-        """
+    def empty_sensors(self) -> None:
+        """Empty the sensors' stored values (Exudyn's output initialisation)."""
         with _Quiet():
             self.solver.InitializeSolverOutput(self.mbs, self.settings)
-        self.solver.output.lastSensorsWritten = float(last_written)
 
     def advance(self, end_time: float) -> float | None:
         """Solve on to ``end_time`` [s]; None, or the time the solver failed at."""
