@@ -189,3 +189,16 @@ def test_bad_line_scenarios_are_refused_in_one_line(tmp_path, change, message):
         scenario.validate()
     assert "\n" not in str(error.value)
     assert not (tmp_path / "results").exists()
+
+
+def test_the_shipped_line_survey_validates_without_running():
+    from importlib import resources
+
+    path = resources.files("railride.scenarios") / "line_survey.toml"
+    scenario = railride.load_scenario(path)
+    assert scenario.validate() == "1 line of 100.0 km in 1 piece(s), 38 segment(s)"
+    (piece,), events = line_run.line_pieces(scenario)
+    assert piece.distance == 100e3 and events == []
+    # the grading: stretch factors in turn, the profile made on demand
+    assert piece.profile.length >= 100e3
+    assert "stretches of 5000 m" in piece.profile.description
