@@ -97,7 +97,9 @@ class TimeSeriesStore:
                 compression="gzip", compression_opts=1, shuffle=True,
                 fletcher32=True)
             data.attrs["unit"] = unit
-        self.samples = 0
+        self.samples = 0  # rows in the file
+        self._pending = {name: [] for name in self.units}
+        self._pending_rows = 0
 
     def __enter__(self) -> TimeSeriesStore:
         return self
@@ -106,24 +108,54 @@ class TimeSeriesStore:
         self.close(complete=kind is None)
 
     def append(self, columns: dict) -> None:
-        """Append one segment: an array per column, all of one length."""
+        """Append one segment: an array per column, all of one length.
+
+        Rows are written in whole HDF5 chunks (a chunk written in parts is
+        decompressed and compressed again at every part: measured, five times
+        the cost); the rows of a last, partial chunk wait in memory until
+        more come or :meth:`write_pending` or :meth:`close`. A run killed
+        outright loses at most those (fewer than a chunk, 65 s at 250 Hz).
+        """
         sizes = {np.asarray(v).size for v in columns.values()}
         if set(columns) != set(self.units) or len(sizes) != 1:
             raise InputError("a segment must give every column of the store, "
                              "all of one length")
-        n = sizes.pop()
-        group = self.file["timeseries"]
         for name, values in columns.items():
+            self._pending[name].append(np.asarray(values, dtype=float))
+        self._pending_rows += sizes.pop()
+        whole = self._pending_rows // _CHUNK * _CHUNK
+        if whole:
+            self._write(whole)
+
+    @property
+    def appended(self) -> int:
+        """Rows appended so far, written or waiting [-]."""
+        return self.samples + self._pending_rows
+
+    def write_pending(self) -> None:
+        """Write the rows still waiting (before reading the file back)."""
+        if self._pending_rows:
+            self._write(self._pending_rows)
+
+    def _write(self, rows: int) -> None:
+        group = self.file["timeseries"]
+        for name, parts in self._pending.items():
+            values = np.concatenate(parts)
             data = group[name]
-            data.resize((self.samples + n,))
-            data[self.samples:] = np.asarray(values, dtype=float)
-        self.samples += n
+            data.resize((self.samples + rows,))
+            data[self.samples:] = values[:rows]
+            self._pending[name] = [values[rows:]] if values.size > rows else []
+        self.samples += rows
+        self._pending_rows -= rows
         self.file.attrs["samples"] = self.samples
         self.file.flush()
 
     def read(self, name: str, start: int = 0, stop: int | None = None,
              block: int = 1 << 18):
-        """Iterate over rows ``start`` to ``stop`` of a column written, in blocks."""
+        """Iterate over rows ``start`` to ``stop`` of a column written, in blocks.
+
+        Call :meth:`write_pending` first to read every row appended.
+        """
         data = self.file["timeseries"][name]
         stop = self.samples if stop is None else min(stop, self.samples)
         for first in range(start, stop, block):
@@ -142,6 +174,7 @@ class TimeSeriesStore:
         """Mark the file complete (or not) and close it."""
         if not self.file:
             return
+        self.write_pending()
         self.file.attrs["complete"] = bool(complete)
         if interrupted_at is not None:
             self.file.attrs["interrupted_at"] = float(interrupted_at)

@@ -298,7 +298,7 @@ def _survey(scenario: Scenario, out: Path, progress: bool) -> LineSurvey:
             ride = StreamedRide(fs, run["run_in"], point.speed, line["section_length"],
                                 chainage_at_start=piece.chainage - lead,
                                 points=CARBODY_POINTS, limits=limits)
-            first_row = 0 if store is None else store.samples
+            first_row = 0 if store is None else store.appended
             parts = simulate_segments(coach, secondary, piece.profile, point.speed,
                                       piece.distance / point.speed, run["time_step"],
                                       run["output_step"], segment=line["segment"])
@@ -334,6 +334,7 @@ def _survey(scenario: Scenario, out: Path, progress: bool) -> LineSurvey:
             ride, first, last = rides[i]
             return store.read(f"filtered_{p}", first + ride.start, last)
 
+        store.write_pending()
         totals = line_totals([r for r, _, _ in rides], stored)
         comfort = _comfort(rides, pieces, lead)
         store.write_arrays("comfort", comfort, {"time": "s", "chainage": "m",
