@@ -122,7 +122,7 @@ def check_line(scenario: Scenario, max_memory: int, results=None) -> str:
         For more than one grid point, a flexible track, bad [line] values, a
         geometry file that cannot be read, or an estimate above the limits.
     """
-    from ...vehicle.track.line import check_grading
+    from ...vehicle.track.line import MARGIN, WINDOW, check_grading
 
     points = grid(scenario)
     where = scenario.path
@@ -152,7 +152,13 @@ def check_line(scenario: Scenario, max_memory: int, results=None) -> str:
         raise InputError(f"{where}: {error}") from None
     total = sum(pieces)
     duration = total / points[0].speed
-    samples = total / values["track"]["spacing"]
+    spacing = values["track"]["spacing"]
+    if profile_path(values["track"], scenario.base_dir) is None:
+        # held: three spline windows and three stretch realisations
+        samples = 3 * (WINDOW + 2 * MARGIN) + 3 * (line["stretch_length"]
+                                                   + line["blend_length"]) / spacing
+    else:  # the pieces' heights, 8 bytes a sample (the estimate counts 400)
+        samples = total / spacing * 8 / 400
     check_resources(estimate_line(duration, line["segment"], run["time_step"],
                                   run["output_step"], samples, line["csv"]),
                     max_memory, results)
