@@ -284,10 +284,12 @@ def run_folder(scenario: Scenario, results: str | Path, run: str | None,
             yield staging
         except BaseException:
             if keep_incomplete and staging.exists():
-                kept = final.with_name(f"{run}.incomplete")
-                if not kept.exists():
-                    os.replace(staging, kept)
-                    print(f"kept the incomplete run in {kept}", file=sys.stderr)
+                kept, n = final.with_name(f"{run}.incomplete"), 1
+                while kept.exists():  # an earlier one is kept too
+                    n += 1
+                    kept = final.with_name(f"{run}.incomplete-{n}")
+                os.replace(staging, kept)
+                print(f"kept the incomplete run in {kept}", file=sys.stderr)
             raise
         os.replace(staging, final)
     except OSError as error:

@@ -204,12 +204,10 @@ def read_timeseries(path, columns=None, allow_incomplete: bool = False):
     ------
     InputError
         For a file that is missing, not HDF5, truncated or corrupt (a chunk
-        fails its checksum), not railride's, shorter than it says, or
-        incomplete (unless allowed).
+        fails its checksum, a header or attribute is damaged, the time is not
+        the uniform grid it was written on), not railride's, shorter than it
+        says, or incomplete (unless allowed).
     """
-    import warnings
-
-    from ...errors import RailrideWarning
     from ...frames import frame
 
     h5py = _h5py()
@@ -220,39 +218,69 @@ def read_timeseries(path, columns=None, allow_incomplete: bool = False):
         raise InputError(f"{path}: no such time series file") from None
     except OSError as error:
         raise InputError(f"{path}: not a readable HDF5 file (truncated or corrupt: "
-                         f"{error})") from None
-    with handle:
-        attrs = handle.attrs
-        if attrs.get("format") != FORMAT or "timeseries" not in handle:
-            raise InputError(f"{path}: not a railride time series file")
-        samples = int(attrs["samples"])
-        if not attrs["complete"]:
-            where = attrs.get("interrupted_at")
-            message = (f"{path}: incomplete: the run stopped"
-                       + (f" at t = {float(where):g} s" if where is not None else "")
-                       + f" after {samples} samples")
-            if not allow_incomplete:
-                raise InputError(message + "; pass allow_incomplete=True to read "
-                                 "what was written")
-            warnings.warn(message, RailrideWarning, stacklevel=2)
-        group = handle["timeseries"]
-        names = list(group) if columns is None else list(columns)
-        out = {}
-        for name in ["time", *[n for n in names if n != "time"]]:
-            if name not in group:
-                raise InputError(f"{path}: no column {name!r}; columns: "
-                                 + ", ".join(group))
-            data = group[name]
-            if data.shape[0] < samples:
-                raise InputError(f"{path}: column {name!r} holds {data.shape[0]} of "
-                                 f"{samples} samples: truncated or corrupt")
-            try:
-                values = data[:samples]
-            except OSError as error:
-                raise InputError(f"{path}: column {name!r} is corrupt ({error})") \
-                    from None
-            out[f"{name} [{data.attrs['unit']}]"] = values
-        metadata = json.loads(attrs["metadata"])
+                         f"{_first_line(error)})") from None
+    try:
+        with handle:
+            out, metadata = _read(handle, path, columns, allow_incomplete)
+    except InputError:
+        raise
+    except (KeyError, OSError, RuntimeError, ValueError, TypeError) as error:
+        # h5py's errors for damaged headers, attributes or metadata
+        raise InputError(f"{path}: corrupt time series file ({type(error).__name__}: "
+                         f"{_first_line(error)})") from None
+    time = out["time [s]"]
+    step = metadata.get("output_step [s]")
+    if time.size > 1 and (not np.all(np.isfinite(time)) or (
+            step is not None and np.max(np.abs(np.diff(time) - step)) > 1e-6 * step)):
+        raise InputError(f"{path}: corrupt time series file (its time is not the "
+                         f"uniform {step} s grid it was written on)")
     table = frame(out, "time [s]")
     table.attrs.update(metadata)
     return table
+
+
+def _first_line(error) -> str:
+    text = str(error).strip()
+    return text.splitlines()[0] if text else type(error).__name__
+
+
+def _read(handle, path: Path, columns, allow_incomplete: bool) -> tuple[dict, dict]:
+    """The columns and metadata of an open store, every check made."""
+    import warnings
+
+    from ...errors import RailrideWarning
+
+    attrs = handle.attrs
+    if attrs.get("format") != FORMAT or "timeseries" not in handle:
+        raise InputError(f"{path}: not a railride time series file")
+    samples = int(attrs["samples"])
+    if not attrs["complete"]:
+        where = attrs.get("interrupted_at")
+        message = (f"{path}: incomplete: the run stopped"
+                   + (f" at t = {float(where):g} s" if where is not None else "")
+                   + f" after {samples} samples")
+        if not allow_incomplete:
+            raise InputError(message + "; pass allow_incomplete=True to read what "
+                             "was written")
+        warnings.warn(message, RailrideWarning, stacklevel=3)
+    group = handle["timeseries"]
+    names = list(group) if columns is None else list(columns)
+    out = {}
+    for name in ["time", *[n for n in names if n != "time"]]:
+        if name not in group:
+            raise InputError(f"{path}: no column {name!r}; columns: "
+                             + ", ".join(group))
+        data = group[name]
+        if data.shape[0] < samples:
+            raise InputError(f"{path}: column {name!r} holds {data.shape[0]} of "
+                             f"{samples} samples: truncated or corrupt")
+        try:
+            values = data[:samples]
+        except OSError as error:
+            raise InputError(f"{path}: column {name!r} is corrupt "
+                             f"({_first_line(error)})") from None
+        out[f"{name} [{data.attrs['unit']}]"] = values
+    metadata = json.loads(attrs["metadata"])
+    if not isinstance(metadata, dict):
+        raise InputError(f"{path}: corrupt time series file (its metadata)")
+    return out, metadata

@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from ...errors import InputError
+from ...vehicle.track.profile import check_synthesis
 from ..config.build import coach_parameters, profile_path, secondary_variant
 from ..config.loader import Scenario
 from ..output.files import check_run_name, check_writable, run_folder
@@ -135,19 +136,34 @@ def check_line(scenario: Scenario, max_memory: int, results=None) -> str:
                          "line run rates the carbody on the rigid track only; "
                          "allowed: rigid")
     line = _line_settings(scenario)
-    run = values["run"]
+    run, track = values["run"], values["track"]
     try:
-        _check_line_values(line, run)
-        check_grading(line["stretch_length"], line["stretch_scales"],
-                      line["blend_length"])
+        _check_unused(values)
+        _check_line_values(line, run, points[0].speed)
+        measured = profile_path(track, scenario.base_dir) is not None
+        if not measured:
+            check_grading(line["stretch_length"], line["stretch_scales"],
+                          line["blend_length"], track["band_max"])
+            check_synthesis(max(line["stretch_length"], track["band_max"]),
+                            (track["band_min"], track["band_max"]), track["spacing"],
+                            points[0].seed)
+        _check_quality_spacing(track["spacing"], "[track] spacing")
         coach = coach_parameters(values)
         secondary = secondary_variant(values["secondary"], points[0].variant)
         if secondary.is_linear:
             secondary.kelvin_voigt(coach)
-        pieces = _piece_lengths(scenario)
-        for length in pieces:
-            plan_run(points[0].speed, length, run["time_step"], run["output_step"],
-                     run["run_in"], values["limits"])
+        found, _ = line_pieces(scenario, profiles=False)
+        pieces = [piece.distance for piece in found]
+        for piece in found:
+            if measured:
+                _check_quality_spacing(piece.profile, f"{track['profile_file']}: "
+                                       "the geometry's spacing")
+            plan_run(points[0].speed, piece.distance, run["time_step"],
+                     run["output_step"], run["run_in"], values["limits"])
+        if line["section_length"] > sum(pieces):
+            raise InputError(f"[line] section_length={line['section_length']:g} m is "
+                             f"longer than the line ({sum(pieces):g} m); allowed: up "
+                             "to the line's length")
     except InputError as error:
         raise InputError(f"{where}: {error}") from None
     total = sum(pieces)
@@ -166,20 +182,44 @@ def check_line(scenario: Scenario, max_memory: int, results=None) -> str:
             f"{math.ceil(duration / line['segment'])} segment(s)")
 
 
-def _check_line_values(line: Mapping, run: Mapping) -> None:
-    if not (line["section_length"] > 0):
+#: Keys a line run does not apply, and their defaults: set, they are refused
+#: rather than silently ignored.
+_UNUSED = {("track", "dip_depth"): 0.0, ("track", "joint_angle"): 0.0,
+           ("track", "bump_height"): 0.0, ("track", "roughness"): "none",
+           ("vehicle", "flat_length"): 0.0, ("limits", "bump_stop_clearance"): 0.0}
+
+
+def _check_unused(values: Mapping) -> None:
+    for (section, key), default in _UNUSED.items():
+        if values[section][key] != default:
+            raise InputError(f"[{section}] {key}={values[section][key]!r} is not "
+                             "applied by a line run (it rates the carbody over the "
+                             f"line's geometry alone); allowed: {default!r}, or a "
+                             "'ride' or 'track-loading' scenario for it")
+
+
+def _check_quality_spacing(spacing, what: str) -> None:
+    """The D1 band (3-25 m) needs at least four samples per 3 m."""
+    from ...vehicle.track.quality import D_BANDS
+
+    shortest = D_BANDS["D1"][0]
+    if spacing > shortest / 4 + 1e-12:
+        raise InputError(f"{what} {spacing:g} m is too coarse for the D1 track "
+                         f"quality of the sections (wavelengths from {shortest:g} "
+                         f"m); allowed: at most {shortest / 4:g} m")
+
+
+def _check_line_values(line: Mapping, run: Mapping, speed: float) -> None:
+    shortest = speed * 1.0  # a section holds at least a second of running
+    if not (line["section_length"] >= shortest):
         raise InputError(f"[line] section_length={line['section_length']!r} m; "
-                         "allowed: > 0 m")
+                         f"allowed: at least one second of running, {shortest:.1f} m "
+                         "at this speed")
     if not (line["segment"] >= run["output_step"]):
         raise InputError(f"[line] segment={line['segment']!r} s; allowed: at least "
                          f"the output step {run['output_step']:g} s")
     if not 1 <= line["hot_spots"] <= 1000:
         raise InputError(f"[line] hot_spots={line['hot_spots']!r}; allowed: 1 to 1000")
-
-
-def _piece_lengths(scenario: Scenario) -> list[float]:
-    """Distance run on each piece [m] (a measured file is read to know)."""
-    return [piece.distance for piece in line_pieces(scenario, profiles=False)[0]]
 
 
 def line_pieces(scenario: Scenario, profiles: bool = True):
@@ -205,7 +245,7 @@ def line_pieces(scenario: Scenario, profiles: bool = True):
     from ...vehicle.track.line import WindowedProfile
     from ...vehicle.track.measured import read_geometry
 
-    geometry = read_geometry(path, spacing=track["spacing"], max_gap=line["max_gap"],
+    geometry = read_geometry(path, spacing=None, max_gap=line["max_gap"],
                              on_gap=line["on_gap"], repeated=line["repeated"],
                              backwards=line["backwards"])
     pieces, left = [], run["distance"]
@@ -217,10 +257,11 @@ def line_pieces(scenario: Scenario, profiles: bool = True):
             events.append(f"piece at {piece.start:.1f} m ({piece.length:.1f} m) is "
                           f"shorter than the {rated:.0f} m a rated run needs; not run")
             continue
+        # without profiles, the piece's spacing stands in for it (validation)
         profile = WindowedProfile.from_samples(
             piece.height, piece.spacing, f"measured track geometry, chainage "
             f"{piece.start:.1f} m to {piece.end:.1f} m",
-            min(track["ramp_length"], piece.length)) if profiles else None
+            min(track["ramp_length"], piece.length)) if profiles else piece.spacing
         pieces.append(LinePiece(profile, piece.start, distance))
         left -= distance
         if left <= rated:
@@ -289,7 +330,8 @@ def _survey(scenario: Scenario, out: Path, progress: bool) -> LineSurvey:
     segments = sum(math.ceil(p.distance / point.speed / line["segment"])
                    for p in pieces)
     bar = Progress(segments, f"line {total / 1e3:.1f} km", progress)
-    rides, rows = [], []
+    rides, rows, offsets = [], [], []
+    offset = 0.0  # the line's time at the start of the piece [s]
     simulated, done = 0.0, 0.0
     metadata = {"scenario": scenario.name, "speed [m/s]": point.speed,
                 "variant": point.variant, "time_step [s]": run["time_step"],
@@ -316,7 +358,7 @@ def _survey(scenario: Scenario, out: Path, progress: bool) -> LineSurvey:
                     break
                 filtered = ride.push({p: response.acceleration(p)
                                       for p in CARBODY_POINTS})
-                columns = _columns(response, filtered, piece, lead, index)
+                columns = _columns(response, filtered, piece, lead, index, offset)
                 if store is None:
                     store = TimeSeriesStore(
                         out / "timeseries.h5", {k: u for k, (u, _) in columns.items()},
@@ -331,6 +373,8 @@ def _survey(scenario: Scenario, out: Path, progress: bool) -> LineSurvey:
                 bar.step(f"{done / 1e3:.1f} of {total / 1e3:.1f} km")
             ride.finish()
             rides.append((ride, first_row, first_row + ride.received))
+            offsets.append(offset)
+            offset += ride.received / fs  # the next piece one output step on
             for record in ride.sections:
                 rows.append({"piece": index, **record.row(), "quality_d1": band_sd(
                     piece.profile, record.start - piece.chainage,
@@ -342,7 +386,7 @@ def _survey(scenario: Scenario, out: Path, progress: bool) -> LineSurvey:
 
         store.write_pending()
         totals = line_totals([r for r, _, _ in rides], stored)
-        comfort = _comfort(rides, pieces, lead)
+        comfort = _comfort(rides, pieces, lead, offsets)
         store.write_arrays("comfort", comfort, {"time": "s", "chainage": "m",
                                                 **dict.fromkeys(CARBODY_POINTS,
                                                                 "m/s^2")})
@@ -363,9 +407,13 @@ def _survey(scenario: Scenario, out: Path, progress: bool) -> LineSurvey:
     return survey
 
 
-def _columns(response, filtered, piece, lead, index) -> dict:
-    """The columns of one segment, name -> (unit, values), in the store's order."""
-    out = {"time": ("s", response.time),
+def _columns(response, filtered, piece, lead, index, offset) -> dict:
+    """The columns of one segment, name -> (unit, values), in the store's order.
+
+    The time runs on across the pieces of a line (``offset``: the previous
+    pieces' time, one output step apart) [s].
+    """
+    out = {"time": ("s", offset + response.time),
            "chainage": ("m", piece.chainage - lead + response.speed * response.time),
            "piece": ("-", np.full(response.time.size, float(index)))}
     for key, values in response.columns().items():
@@ -388,13 +436,13 @@ def _append_csv(path: Path, handle, columns: dict):
     return handle
 
 
-def _comfort(rides, pieces, lead) -> dict:
+def _comfort(rides, pieces, lead, offsets) -> dict:
     """Cc(t) of every piece, with its chainage, joined along the line."""
     times, chainages = [], []
     values = {p: [] for p in CARBODY_POINTS}
-    for (ride, _, _), piece in zip(rides, pieces, strict=True):
+    for (ride, _, _), piece, offset in zip(rides, pieces, offsets, strict=True):
         t, cc = ride.continuous_comfort()
-        times.append(t)
+        times.append(offset + t)
         chainages.append(piece.chainage - lead + ride.speed * t)
         for p in CARBODY_POINTS:
             values[p].append(cc[p])

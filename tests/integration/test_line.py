@@ -161,6 +161,10 @@ def test_a_measured_line_with_a_gap_runs_as_two_pieces(tmp_path):
         centre = 0.5 * (row["chainage_start"] + row["chainage_end"])
         assert a0 - 500 <= centre <= a1 or b0 - 500 <= centre <= b1
     assert "geometry as measured" in (survey.folder / "report.md").read_text()
+    # one time along the line, the pieces one output step apart
+    time = read_timeseries(survey.folder / "timeseries.h5", ["chainage"]).index
+    assert time.is_monotonic_increasing and time.is_unique
+    np.testing.assert_allclose(np.diff(time.to_numpy()), 4e-3, rtol=0, atol=1e-9)
     # interpolated instead, one piece
     scenario = railride.load_scenario(line_file(
         tmp_path, distance="20 km", track=f'profile_file = "{path.name}"',
@@ -175,6 +179,14 @@ def test_a_measured_line_with_a_gap_runs_as_two_pieces(tmp_path):
     ({"track": 'model = "contact"'}, "rigid track only"),
     ({"track": 'profile_file = "missing.csv"'}, "missing.csv: no such"),
     ({"track": "seeds = [1, 2]"}, "runs one point, this one lists 2"),
+    ({"track": 'spacing = "1 m"\nband_min = "5 m"'}, "spacing 1 m is too coarse for "
+     "the D1"),
+    ({"line": 'stretch_length = "100 m"'}, "at least the longest wavelength 150 m"),
+    ({"line": 'section_length = "10 km"'}, "longer than the line"),
+    ({"line": 'section_length = "10 m"'}, "at least one second of running"),
+    ({"track": 'dip_depth = "20 mm"'}, "dip_depth=0.02 is not applied by a line"),
+    ({"track": 'roughness = "iso3095-limit"'}, "roughness='iso3095-limit' is not "
+     "applied"),
 ])
 def test_bad_line_scenarios_are_refused_in_one_line(tmp_path, change, message):
     if "line" in change:  # duplicate keys are a TOML error: replace the default

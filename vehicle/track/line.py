@@ -145,24 +145,31 @@ def _ramp(s, ramp_length: float):
                     1.0)
 
 
-def check_grading(stretch_length: float, scales, blend_length: float) -> np.ndarray:
+def check_grading(stretch_length: float, scales, blend_length: float,
+                  longest: float = 0.0) -> np.ndarray:
     """Check a line's grading; returns the factors as an array.
+
+    ``longest`` is the band's longest wavelength [m]: a stretch, one
+    realisation of the spectrum, must hold it.
 
     Raises
     ------
     InputError
-        For a non-positive stretch length or factor, or a blend longer than
-        a stretch.
+        For a stretch shorter than ``longest`` (or not positive), a factor
+        that is not positive, or a blend longer than a stretch.
     """
     scales = np.asarray(scales, dtype=float)
-    if not (math.isfinite(stretch_length) and stretch_length > 0):
-        raise InputError(f"stretch_length={stretch_length!r} m; allowed: > 0 m")
+    if not (math.isfinite(stretch_length) and stretch_length > 0
+            and stretch_length >= longest):
+        raise InputError(f"[line] stretch_length={stretch_length!r} m; allowed: > 0 m"
+                         + (f" and at least the longest wavelength {longest:g} m"
+                            if longest else ""))
     if scales.ndim != 1 or not scales.size or not np.all(np.isfinite(scales)) \
             or np.any(scales <= 0):
-        raise InputError(f"stretch_scales={scales.tolist()!r}; allowed: a list of "
-                         "factors > 0")
+        raise InputError(f"[line] stretch_scales={scales.tolist()!r}; allowed: a "
+                         "list of factors > 0")
     if not (math.isfinite(blend_length) and 0 <= blend_length <= stretch_length):
-        raise InputError(f"blend_length={blend_length!r} m; allowed: 0 to the "
+        raise InputError(f"[line] blend_length={blend_length!r} m; allowed: 0 to the "
                          f"stretch length {stretch_length:g} m")
     return scales
 
@@ -202,7 +209,7 @@ def graded_line(spectrum, length: float, seed: int, band, spacing: float,
         For a bad grading (:func:`check_grading`) or synthesis
         (:func:`~.profile.check_synthesis`).
     """
-    scales = check_grading(stretch_length, scales, blend_length)
+    scales = check_grading(stretch_length, scales, blend_length, band[1])
     per_stretch = int(round(stretch_length / spacing))
     half_blend = int(math.ceil(blend_length / spacing / 2))
     realisation = (per_stretch + 2 * half_blend) * spacing

@@ -113,3 +113,26 @@ def test_nothing_is_overwritten_and_segments_are_checked(tmp_path):
     with pytest.raises(InputError, match="every column of the store"):
         store.append({"time": np.zeros(3)})
     store.close(complete=False)
+
+
+def test_damaged_metadata_and_a_broken_time_grid_are_refused(tmp_path):
+    path = tmp_path / "t.h5"
+    store = TimeSeriesStore(path, {"time": "s", "a": "m"}, {"output_step [s]": 4e-3})
+    t = np.arange(100) * 4e-3
+    t[50:] += 1e-3  # off the grid it says it was written on
+    store.append({"time": t, "a": np.zeros(100)})
+    store.close(complete=True)
+    with pytest.raises(InputError, match="not the uniform 0.004 s grid"):
+        read_timeseries(path)
+    with h5py.File(path, "a") as handle:
+        handle.attrs["metadata"] = '{"output_step [s]": 0.004'  # cut short
+    with pytest.raises(InputError, match="corrupt time series file") as error:
+        read_timeseries(path)
+    assert "\n" not in str(error.value)
+    with h5py.File(path, "a") as handle:
+        del handle.attrs["samples"]
+    with pytest.raises(InputError, match="corrupt time series file"):
+        read_timeseries(path)
+    with pytest.raises(InputError) as error:
+        read_timeseries(tmp_path)  # a folder
+    assert "\n" not in str(error.value)
