@@ -6,9 +6,11 @@ For three mix elements (the paper's reference set, friction doubled, a
 softer and slower Maxwell branch), 80-200 km/h and both ORE B176 levels:
 the nonlinear coach in Exudyn over one synthesised realisation (12 km by
 default, 4 ms, after a 5 s run-in) against the frequency-domain path with
-each linearisation: the statistical one (the element law driven by a
-Gaussian record of its own compression spectrum, least squares; the
-default), the harmonic match at the compression's own amplitude, and the
+each linearisation: the spectral one (the element law driven by a Gaussian
+record of its own compression spectrum, its force over its compression
+frequency by frequency, a complex stiffness K(f); the default), the
+statistical one (the same record, one k and c by least squares), the
+harmonic match at the compression's own amplitude, and the
 fixed point (5 mm, 1.5 Hz, as the shipped scenarios use). Compared: the
 carbody acceleration rms and 6 times the Wb-weighted rms (the mean comfort
 of a stationary response, what the frequency domain gives for N_MVZ) at the
@@ -45,7 +47,7 @@ def main():
     parser.add_argument("--distance", type=float, default=12000.0)
     parser.add_argument("--seed", type=int, default=2)
     args = parser.parse_args()
-    methods = ("statistical", "amplitude", "fixed")
+    methods = ("spectral", "statistical", "amplitude", "fixed")
     errors = {m: [] for m in (*methods, "linear coach")}
     print(f"{'element':<13} {'level':<5} {'km/h':>4} {'quantity':<13} "
           f"{'Exudyn':>8} " + " ".join(f"{m:>11}" for m in methods))
@@ -87,8 +89,8 @@ def main():
                         print(f"{name:<13} {level:<5} {kmh:>4} "
                               f"{quantity + ' ' + point:<13} {value:8.4f} "
                               + " ".join(f"{rel[m]:+10.2f}%" for m in methods))
-                lin = fd["statistical"].linearisation
-                print(f"{'':<13} {'':<5} {kmh:>4} statistical: {lin.iterations} "
+                lin = fd["spectral"].linearisation
+                print(f"{'':<13} {'':<5} {kmh:>4} spectral: {lin.iterations} "
                       f"iterations, k {lin.stiffness[0] / 1e3:.0f} / "
                       f"{lin.stiffness[1] / 1e3:.0f} kN/m, c {lin.damping[0] / 1e3:.2f}"
                       f" / {lin.damping[1] / 1e3:.2f} kN s/m")

@@ -645,6 +645,11 @@ def record_force(parameters: MixElementParameters, records, offsets=None) -> lis
         Force at each sample of each record [N].
     """
     offsets = [0.0] * len(records) if offsets is None else offsets
+    p = parameters
+    constants = (p.k_e1, p.k_e2, p.z_2, p.f_f_max, p.k_v, p.relaxation_time)
+    if len(records) <= _FLOAT_RECORDS:
+        return [_float_force(constants, r.displacement - o, r.time)
+                for r, o in zip(records, offsets, strict=True)]
     n = max(r.time.size for r in records)
     # shorter records are padded with their last sample: a step of zero
     # length and zero motion leaves the law's state unchanged
@@ -652,8 +657,6 @@ def record_force(parameters: MixElementParameters, records, offsets=None) -> lis
                      for r in records], axis=1)
     z = np.stack([np.pad(r.displacement - o, (0, n - r.time.size), mode="edge")
                   for r, o in zip(records, offsets, strict=True)], axis=1)
-    p = parameters
-    constants = (p.k_e1, p.k_e2, p.z_2, p.f_f_max, p.k_v, p.relaxation_time)
     zeros = np.zeros(len(records))
     state = (time[0], zeros, zeros, zeros, zeros, zeros, zeros)
     force = np.empty_like(z)
@@ -661,6 +664,21 @@ def record_force(parameters: MixElementParameters, records, offsets=None) -> lis
         force[i], _, _, _, state = mix_element_kernel(constants, state, z[i], time[i],
                                                       ARRAY_MATH)
     return [force[: r.time.size, j] for j, r in enumerate(records)]
+
+
+#: Up to this many records the law runs record by record on floats (the same
+#: kernel, FLOAT_MATH): numpy's overhead on a handful of columns is larger
+#: than the arithmetic (measured: 17 times slower for one record).
+_FLOAT_RECORDS = 4
+
+
+def _float_force(constants, z: np.ndarray, time: np.ndarray) -> np.ndarray:
+    """The law's force along one record, from the virgin state [N]."""
+    state = (float(time[0]), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    force = np.empty(z.size)
+    for i, (zi, ti) in enumerate(zip(z.tolist(), time.tolist(), strict=True)):
+        force[i], _, _, _, state = mix_element_kernel(constants, state, zi, ti)
+    return force
 
 
 def _record_residuals(model: _Model, tests):

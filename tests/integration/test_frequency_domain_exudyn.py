@@ -28,19 +28,37 @@ def test_fd_rms_matches_exudyn_time_domain():
         assert td == pytest.approx(fd.rms[point], rel=0.05), point
 
 
-@pytest.mark.parametrize("kmh", [120, 200])
-def test_the_statistical_linearisation_against_the_nonlinear_coach(kmh):
-    """The default linearisation of the nonlinear secondary against the
-    nonlinear coach in Exudyn over 12 km of ORE B176 low track (on which the
-    linear coach's frequency domain agrees within 0.63 %): carbody rms at
-    the centre and both pivots within 3.5 % (benchmarks/bench_linearisation.py
-    measures 3.4 % at most over 144 comparisons; the 2 % asked for is not
-    reached, while the fixed point is off by up to 8.9 %)."""
+ELEMENTS = {
+    "reference": REFERENCE_COACH.mix_element,
+    "friction x2": REFERENCE_COACH.mix_element.replace(f_f_max=600.0),
+    "slow Maxwell": REFERENCE_COACH.mix_element.replace(k_v=60e3, c_v=4e3),
+}
+
+
+@pytest.mark.parametrize(("element", "level", "kmh"), [
+    ("reference", "low", 120), ("reference", "low", 200),
+    ("friction x2", "high", 160), ("slow Maxwell", "high", 80)])
+def test_the_spectral_linearisation_against_the_nonlinear_coach(element, level, kmh):
+    """Issue 11's check: the default linearisation of the nonlinear secondary
+    against the nonlinear coach in Exudyn over 12 km of ORE B176 track (on
+    which the linear coach's frequency domain agrees within 0.63 %): the
+    carbody rms and 6 x the Wb-weighted rms (N_MVZ of a stationary response)
+    at the centre and both pivots within 2 %, for the reference element and
+    two others (benchmarks/bench_linearisation.py runs the whole grid)."""
+    from railride.vehicle.ride.comfort import mean_comfort_vertical
+
+    coach = P.replace(mix_element=ELEMENTS[element])
     speed = kmh / 3.6
-    profile = synthesise("ore-b176-low", 12300.0, seed=2).ramped(20.0)
-    run = simulate(P, "nonlinear", profile, speed, 12000.0 / speed, time_step=4e-3,
-                   output_step=4e-3).after(5.0)
-    fd = acceleration_spectrum(P, "nonlinear", "ore-b176-low", speed)
+    spectrum = f"ore-b176-{level}"
+    profile = synthesise(spectrum, 12300.0, seed=2).ramped(20.0)
+    run = simulate(coach, "nonlinear", profile, speed, 12000.0 / speed,
+                   time_step=4e-3, output_step=4e-3)
+    fd = acceleration_spectrum(coach, "nonlinear", spectrum, speed)
+    assert fd.linearisation.method == "spectral"
+    late = run.after(5.0)
     for point in ("centre", "front", "rear"):
-        td = getattr(run, f"acceleration_{point}").std()
-        assert fd.rms[point] == pytest.approx(td, rel=0.035), point
+        a = getattr(run, f"acceleration_{point}")
+        td = getattr(late, f"acceleration_{point}").std()
+        assert fd.rms[point] == pytest.approx(td, rel=0.02), point
+        comfort = 6 * mean_comfort_vertical(a, 250.0, 5.0).weighted_rms
+        assert 6 * fd.weighted_rms[point] == pytest.approx(comfort, rel=0.02), point

@@ -192,11 +192,14 @@ class VehicleEquations:
         keep = one_per_motion(values)
         return classify_modes(self, values[keep], vectors[:n, keep])
 
-    def wheel_load_receptance(self, frequencies, speed: float) -> np.ndarray:
+    def wheel_load_receptance(self, frequencies, speed: float,
+                              receptance=None) -> np.ndarray:
         """Dynamic wheel-rail force per unit harmonic rail irregularity.
 
         Q - Q0 of each wheelset (linearised contact), same phase convention
-        as :meth:`receptance`.
+        as :meth:`receptance`; ``receptance``, if given, is the coordinates'
+        receptance at those frequencies (e.g. with frequency-dependent
+        elements added), else :meth:`receptance`.
 
         Returns
         -------
@@ -215,7 +218,8 @@ class VehicleEquations:
         c_q, d_r = self.load_output
         delay = (self.wheelset_positions - self.wheelset_positions[0]) / speed
         rail = np.exp(1j * 2 * math.pi * f[:, None] * delay[None, :])
-        return self.receptance(f, speed) @ c_q.T + rail @ d_r.T
+        h = self.receptance(f, speed) if receptance is None else receptance
+        return h @ c_q.T + rail @ d_r.T
 
     def receptance(self, frequencies, speed: float) -> np.ndarray:
         """Displacement response to a unit harmonic rail irregularity.

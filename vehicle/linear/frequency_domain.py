@@ -49,10 +49,11 @@ from .equations import BOGIES, CARBODY_POINTS, VehicleEquations, vehicle_equatio
 
 __all__ = ["AccelerationSpectrum", "acceleration_spectrum", "batched_receptance",
            "Linearisation", "amplitude_consistent", "statistical_consistent",
-           "LINEARISATIONS", "STATISTICAL_RECORD"]
+           "spectral_consistent", "LINEARISATIONS", "STATISTICAL_RECORD",
+           "SPECTRAL_RECORD", "SPECTRAL_SEGMENT"]
 
 #: How the nonlinear secondary is linearised in the frequency domain.
-LINEARISATIONS = ("statistical", "amplitude", "fixed")
+LINEARISATIONS = ("spectral", "statistical", "amplitude", "fixed")
 
 
 @dataclass(frozen=True)
@@ -73,6 +74,18 @@ class Linearisation:
         Fixed-point iterations made.
     converged : bool
         Whether k and c changed by less than the tolerance at the end.
+    method : str
+        "statistical", "spectral" or "amplitude".
+    complex_stiffness : tuple of numpy.ndarray or None
+        Spectral only: each bogie's element as a complex stiffness K(f) =
+        k(f) + i 2 pi f c(f) at the spectrum's frequencies [N/m]; then
+        ``stiffness`` and ``damping`` are its k and c at the compression's
+        mean frequency.
+    remnant : tuple or None
+        Spectral only: (frequencies [Hz], (front, rear) PSD [N^2/Hz]) of the
+        part of each bogie's element force that no linear element predicts
+        from its compression, G_FF - |G_zF|^2 / G_zz: the friction's
+        harmonics, a force input of its own.
     """
 
     stiffness: tuple
@@ -82,6 +95,9 @@ class Linearisation:
     compression_rms: tuple
     iterations: int
     converged: bool
+    method: str = "statistical"
+    complex_stiffness: tuple | None = None
+    remnant: tuple | None = None
 
     def to_pandas(self):
         """One row per bogie."""
@@ -276,16 +292,42 @@ class AccelerationSpectrum:
                      "frequency [Hz]")
 
 
+def _dynamic(eq: VehicleEquations, w: np.ndarray, elements=None) -> np.ndarray:
+    """K - w^2 M + i w C at each circular frequency, elements added [N/m]."""
+    dynamic = (eq.stiffness[None] - (w * w)[:, None, None] * eq.mass[None]
+               + 1j * w[:, None, None] * eq.damping[None])
+    for d, extra in zip(_compression_directions(eq), elements or (), strict=False):
+        dynamic = dynamic + np.asarray(extra)[:, None, None] * np.outer(d, d)[None]
+    return dynamic
+
+
+def _compression_directions(eq: VehicleEquations) -> list[np.ndarray]:
+    """Each bogie's secondary compression as a vector of the coordinates."""
+    out = []
+    for zb, _, pivot in BOGIES:
+        d = np.zeros(eq.stiffness.shape[0])
+        d[zb], d[pivot] = 1.0, -1.0
+        out.append(d)
+    return out
+
+
 def batched_receptance(eq: VehicleEquations, frequencies: np.ndarray,
-                       speed: float) -> np.ndarray:
+                       speed: float, elements=None) -> np.ndarray:
     """:meth:`VehicleEquations.receptance` for many frequencies at once.
 
     One batched linear solve; same convention (phase of the rail under the
-    leading wheelset). Returns shape (len(frequencies), 7).
+    leading wheelset). Returns shape (len(frequencies), n) (the coordinates
+    of ``eq``).
+
+    Parameters
+    ----------
+    elements : sequence of numpy.ndarray, optional
+        Per bogie (front, rear), a complex stiffness added along the
+        secondary compression at each frequency [N/m] (a frequency-dependent
+        element, :func:`spectral_consistent`).
     """
     w = 2.0 * math.pi * np.asarray(frequencies, dtype=float)
-    dynamic = (eq.stiffness[None] - (w * w)[:, None, None] * eq.mass[None]
-               + 1j * w[:, None, None] * eq.damping[None])
+    dynamic = _dynamic(eq, w, elements)
     delay = (eq.wheelset_positions - eq.wheelset_positions[0]) / speed
     rail = np.exp(1j * w[:, None] * delay[None, :])
     load = (eq.input_stiffness[None] + 1j * w[:, None, None]
@@ -293,9 +335,59 @@ def batched_receptance(eq: VehicleEquations, frequencies: np.ndarray,
     return np.linalg.solve(dynamic, load)[..., 0]
 
 
+def force_receptance(eq: VehicleEquations, frequencies: np.ndarray,
+                     elements=None) -> list[np.ndarray]:
+    """Response to a unit force pair in each bogie's secondary, per frequency.
+
+    The pair pushes the bogie down and the carbody above its pivot up (a
+    compressing element's force). Returns per bogie an array of shape
+    (len(frequencies), n) [m/N].
+    """
+    w = 2.0 * math.pi * np.asarray(frequencies, dtype=float)
+    dynamic = _dynamic(eq, w, elements)
+    return [np.linalg.solve(dynamic, np.broadcast_to(-d, (w.size, d.size))[..., None])
+            [..., 0] for d in _compression_directions(eq)]
+
+
 #: The statistical linearisation's Gaussian compression record: length [s],
 #: sample rate [Hz] and the seed of its random phases.
 STATISTICAL_RECORD = (60.0, 100.0, 0)
+#: The spectral linearisation's record (longer: its cross-spectrum is
+#: averaged over 10-s Welch segments), and its Welch segment [s].
+SPECTRAL_RECORD = (120.0, 100.0, 0)
+SPECTRAL_SEGMENT = 10.0
+#: The law's start from its virgin state, left out of every fit [s].
+_SETTLE = 5.0
+
+
+def records_rated(record) -> np.ndarray:
+    """The samples of a linearisation record after the law has settled."""
+    duration, rate, _ = record
+    return np.arange(int(duration * rate)) / rate >= _SETTLE
+
+
+def _gaussian_records(compressions, f: np.ndarray, record) -> tuple[list, list]:
+    """A Gaussian record of each bogie's compression PSD, and its velocity.
+
+    The phases are fixed (``record``'s seed), so the iterations see the same
+    realisation and converge.
+    """
+    from ...suspension.identification import RigRecord
+
+    duration, rate, seed = record
+    n = int(duration * rate)
+    time = np.arange(n) / rate
+    f_k = np.fft.rfftfreq(n, 1.0 / rate)
+    phases = np.exp(1j * np.random.default_rng(seed).uniform(0, 2 * math.pi,
+                                                             (2, f_k.size)))
+    records, velocity = [], []
+    for b, (g, _, _) in enumerate(compressions):
+        amplitude = np.sqrt(2 * np.interp(f_k, f, g, left=0, right=0) / duration)
+        spectrum = 0.5 * n * amplitude * phases[b]
+        velocity.append(np.fft.irfft(2j * math.pi * f_k * spectrum, n))
+        records.append(RigRecord(f"bogie {b + 1}", "linearisation record", 1.0, time,
+                                 np.fft.irfft(spectrum, n), np.zeros(n)))
+    return records, velocity
 
 
 def statistical_consistent(params: CoachParameters, start: SecondarySuspension,
@@ -331,19 +423,13 @@ def statistical_consistent(params: CoachParameters, start: SecondarySuspension,
     .. [2] M. Dumitriu, Archive of Mechanical Engineering 63(1), 2016, eqs.
        (1)-(11) (the law). doi:10.1515/meceng-2016-0002
     """
-    from ...suspension.identification import RigRecord, record_force
+    from ...suspension.identification import record_force
 
     element = params.mix_element
     base = vehicle_equations(params, start, track=track)
     k0, c0 = start.kelvin_voigt(params)
     stiffness, damping = np.array([k0, k0]), np.array([c0, c0])
-    duration, rate, seed = STATISTICAL_RECORD
-    n = int(duration * rate)
-    time = np.arange(n) / rate
-    f_k = np.fft.rfftfreq(n, 1.0 / rate)
-    phases = np.exp(1j * np.random.default_rng(seed).uniform(0, 2 * math.pi,
-                                                             (2, f_k.size)))
-    rated = time >= 5.0  # the law forgets its virgin state
+    rated = records_rated(STATISTICAL_RECORD)
     f = frequencies
     converged, iterations = False, 0
     while True:
@@ -352,14 +438,7 @@ def statistical_consistent(params: CoachParameters, start: SecondarySuspension,
         compressions = _compressions(h, rail_psd, f)
         rms = [sigma for _, sigma, _ in compressions]
         mean_f = [frequency for _, _, frequency in compressions]
-        records, velocity = [], []
-        for b, (g, _, _) in enumerate(compressions):
-            amplitude = np.sqrt(2 * np.interp(f_k, f, g, left=0, right=0) / duration)
-            spectrum = 0.5 * n * amplitude * phases[b]
-            z = np.fft.irfft(spectrum, n)
-            velocity.append(np.fft.irfft(2j * math.pi * f_k * spectrum, n))
-            records.append(RigRecord(f"bogie {b + 1}", "statistical linearisation",
-                                     1.0, time, z, np.zeros(n)))
+        records, velocity = _gaussian_records(compressions, f, STATISTICAL_RECORD)
         if converged or iterations >= max_iterations:
             break
         iterations += 1
@@ -385,6 +464,112 @@ def statistical_consistent(params: CoachParameters, start: SecondarySuspension,
                              tuple(rms), iterations, converged)
 
 
+def spectral_consistent(params: CoachParameters, start: SecondarySuspension,
+                        frequencies: np.ndarray, rail_psd: np.ndarray,
+                        speed: float, track: TrackModel = RIGID,
+                        tolerance: float = 1e-3,
+                        max_iterations: int = 30) -> tuple[VehicleEquations,
+                                                           Linearisation]:
+    """Each bogie's element as a frequency-dependent stiffness under its own response.
+
+    Spectral linearisation: as :func:`statistical_consistent`, the element
+    law is driven by a Gaussian record of its own compression spectrum
+    (:data:`SPECTRAL_RECORD`), but instead of one k and c the element
+    becomes the complex stiffness K(f) = G_zF(f) / G_zz(f), the
+    cross-spectrum of compression and force over the compression's
+    autospectrum (Welch, :data:`SPECTRAL_SEGMENT` segments): the linear
+    element that best predicts the law's force at each frequency apart.
+    A friction element is stiffer to the small fast ripples of a broadband
+    motion (it sticks) than to its large slow swings (it slides); one k and
+    c fitted over all of them is right on average and wrong at both ends of
+    the band, K(f) at each. Starts from the statistical elements and
+    iterates until every compression rms changes by less than ``tolerance``
+    (relative; 2-4 iterations, about 0.1 s each).
+
+    Returns
+    -------
+    (VehicleEquations, Linearisation)
+        The equations hold the starting elements at both bogies; the
+        ``complex_stiffness`` of the linearisation adds each bogie's K(f)
+        along its compression (:func:`batched_receptance`'s ``elements``).
+
+    References
+    ----------
+    .. [1] J. S. Bendat, A. G. Piersol, Random Data: Analysis and Measurement
+       Procedures, 4th ed., Wiley, 2010, ch. 6 (frequency response from
+       cross-spectra, the H1 estimate).
+    .. [2] T. K. Caughey, Journal of the Acoustical Society of America 35(11),
+       1963, 1706-1711 (equivalent linearisation).
+    """
+    from ...suspension.identification import record_force
+
+    _, statistical = statistical_consistent(params, start, frequencies, rail_psd,
+                                            speed, track)
+    base = vehicle_equations(params, start, track=track)
+    k0, c0 = start.kelvin_voigt(params)
+    n_el = params.mix_elements_per_bogie
+    f = np.asarray(frequencies, dtype=float)
+    w = 2 * math.pi * f
+    element = [k + 1j * w * c for k, c in zip(statistical.stiffness,
+                                              statistical.damping, strict=True)]
+    rated = records_rated(SPECTRAL_RECORD)
+    rate = SPECTRAL_RECORD[1]
+    segment = int(SPECTRAL_SEGMENT * rate)
+    rms, iterations, converged = None, 0, False
+    max_iterations = max(int(max_iterations), 1)  # the remnant needs one record
+    while True:
+        extra = [n_el * (k_el - (k0 + 1j * w * c0)) for k_el in element]
+        compressions = _compressions(batched_receptance(base, f, speed, extra),
+                                     rail_psd, f)
+        new_rms = np.array([sigma for _, sigma, _ in compressions])
+        converged = rms is not None and np.max(np.abs(new_rms / rms - 1)) < tolerance
+        rms = new_rms
+        if converged or iterations >= max_iterations:
+            break
+        iterations += 1
+        records, _ = _gaussian_records(compressions, f, SPECTRAL_RECORD)
+        estimates, remnants = [], []
+        for record, force in zip(records, record_force(params.mix_element, records),
+                                 strict=True):
+            f_w, h, remnant = _frequency_response(record.displacement[rated],
+                                                  force[rated], rate, segment)
+            # beyond the record's band (under 1/SPECTRAL_SEGMENT Hz, over the
+            # Nyquist frequency) the nearest estimate holds; where the
+            # compression has hardly any power the estimate scatters, and a
+            # passive element never gives energy back: Im K >= 0
+            estimates.append(np.interp(f, f_w, h.real)
+                             + 1j * np.interp(f, f_w, np.maximum(h.imag, 0.0)))
+            remnants.append(n_el**2 * remnant)  # the bogie's elements alike
+        element = estimates
+    mean_f = [frequency for _, _, frequency in compressions]
+    at_mean = [np.interp(fm, f, k_el.real) + 1j * np.interp(fm, f, k_el.imag)
+               for fm, k_el in zip(mean_f, element, strict=True)]
+    return base, Linearisation(
+        tuple(float(k.real) for k in at_mean),
+        tuple(float(k.imag / (2 * math.pi * fm)) for k, fm in zip(at_mean, mean_f,
+                                                                  strict=True)),
+        tuple(math.sqrt(2.0) * r for r in rms), tuple(mean_f), tuple(rms),
+        iterations, converged, "spectral",
+        tuple(n_el * (k_el - (k0 + 1j * w * c0)) for k_el in element),
+        (f_w, tuple(remnants)))
+
+
+def _frequency_response(z: np.ndarray, force: np.ndarray, rate: float,
+                        segment: int) -> tuple:
+    """H1 estimate of force over compression, and the force's remnant PSD.
+
+    Returns (frequencies [Hz], G_zF / G_zz [N/m], G_FF - |G_zF|^2 / G_zz
+    [N^2/Hz]), the zero frequency left out.
+    """
+    from scipy.signal import csd, welch
+
+    f_w, g_zz = welch(z, rate, nperseg=segment)
+    _, g_ff = welch(force, rate, nperseg=segment)
+    _, g_zf = csd(z, force, rate, nperseg=segment)
+    g_zz, g_ff, g_zf, f_w = g_zz[1:], g_ff[1:], g_zf[1:], f_w[1:]
+    return f_w, g_zf / g_zz, np.maximum(g_ff - np.abs(g_zf) ** 2 / g_zz, 0.0)
+
+
 def acceleration_spectrum(
     params: CoachParameters,
     secondary: SecondarySuspension,
@@ -394,7 +579,7 @@ def acceleration_spectrum(
     resolution: float = 0.01,
     equations: VehicleEquations | None = None,
     track: TrackModel = RIGID,
-    linearisation: str = "statistical",
+    linearisation: str = "spectral",
 ) -> AccelerationSpectrum:
     """Carbody acceleration PSD and rms over a track spectrum at one speed.
 
@@ -458,18 +643,38 @@ def acceleration_spectrum(
     elif secondary.variant == "nonlinear" and linearisation == "statistical":
         eq, linear = statistical_consistent(params, secondary, f, rail_psd, speed,
                                             track)
+    elif secondary.variant == "nonlinear" and linearisation == "spectral":
+        eq, linear = spectral_consistent(params, secondary, f, rail_psd, speed,
+                                         track)
     else:
         eq = vehicle_equations(params, secondary, track=track)
-    h = batched_receptance(eq, f, speed)
+    elements = None if linear is None else linear.complex_stiffness
+    remnant = None if linear is None else linear.remnant
+    if remnant is not None:
+        # the friction's harmonics reach above the input band: up to the
+        # record's Nyquist frequency, at the same resolution
+        above = np.arange(f[-1] + (f[1] - f[0]), remnant[0][-1], f[1] - f[0])
+        f = np.concatenate([f, above])
+        rail_psd = np.concatenate([rail_psd, np.zeros(above.size)])
+        elements = [np.interp(f, f[:f.size - above.size], k.real)
+                    + 1j * np.interp(f, f[:f.size - above.size], k.imag)
+                    for k in elements]
+    h = batched_receptance(eq, f, speed, elements)
     w4 = (2 * math.pi * f) ** 4
     psd = {name: w4 * np.abs(h[:, i]) ** 2 * rail_psd
            for name, i in CARBODY_POINTS.items()}
+    if remnant is not None:  # uncorrelated with the rail input: powers add
+        for x, g_f in zip(force_receptance(eq, f, elements), remnant[1],
+                          strict=True):
+            g_f = np.where(rail_psd > 0, 0.0, np.interp(f, remnant[0], g_f))
+            for name, i in CARBODY_POINTS.items():
+                psd[name] = psd[name] + w4 * np.abs(x[:, i]) ** 2 * g_f
     rms = {name: float(math.sqrt(np.trapezoid(g, f))) for name, g in psd.items()}
     wz = {name: sperling_wz_from_psd(f, g) for name, g in psd.items()}
     weighted = {name: weighted_rms_from_psd(f, g) for name, g in psd.items()}
     loads = load_rms = None
     if eq.load_output is not None:
-        q = eq.wheel_load_receptance(f, speed) / 2  # per wheel
+        q = eq.wheel_load_receptance(f, speed, h) / 2  # per wheel
         loads = {f"wheelset{j + 1}": np.abs(q[:, j]) ** 2 * rail_psd
                  for j in range(q.shape[1])}
         load_rms = {w: float(math.sqrt(np.trapezoid(g, f))) for w, g in loads.items()}

@@ -93,7 +93,7 @@ def test_amplitude_consistent_elements_are_a_fixed_point():
 
 def test_an_unknown_linearisation_is_refused():
     with pytest.raises(InputError, match="linearisation='exact'; allowed: "
-                       "statistical, amplitude, fixed"):
+                       "spectral, statistical, amplitude, fixed"):
         acceleration_spectrum(P, "nonlinear", "ore-b176-low", 40.0,
                               linearisation="exact")
 
@@ -103,7 +103,8 @@ def test_the_statistical_elements_fit_the_law_under_their_own_response():
     less damped than the harmonic match at the same amplitude (which misses
     the friction's small reversals); the fixed point makes none."""
     speed = 160 / 3.6
-    stat = acceleration_spectrum(P, "nonlinear", "ore-b176-low", speed)
+    stat = acceleration_spectrum(P, "nonlinear", "ore-b176-low", speed,
+                                 linearisation="statistical")
     amp = acceleration_spectrum(P, "nonlinear", "ore-b176-low", speed,
                                 linearisation="amplitude")
     lin = stat.linearisation
@@ -115,3 +116,45 @@ def test_the_statistical_elements_fit_the_law_under_their_own_response():
                                   linearisation="fixed")
     assert fixed.linearisation is None
     assert stat.rms["front"] < amp.rms["front"]
+
+
+def test_the_spectral_element_is_its_law_frequency_by_frequency():
+    """The default: each bogie's element a complex stiffness K(f) from the
+    law driven by its own compression spectrum. It converges in a few
+    iterations; K(f) is dissipative (Im K > 0 wherever the compression has
+    1 % of its peak power or more, above 0.5 Hz: five bins of the 10-s Welch
+    segments, below which leakage from the band's lower edge biases the
+    estimate; elsewhere it is held at Im K >= 0) and stiffer to the fast
+    small ripples than to the slow large swings (a friction element sticks
+    on the ripples, Re K(10 Hz) > Re K(1 Hz)); the compression rms it
+    reports is that of the coach with those elements (recomputed here,
+    1e-9); its k at the mean frequency is K's there. The force no linear
+    element predicts (the friction's harmonics) is an input of its own: the
+    spectrum reaches above the rail's band, with a small share of the power
+    (under 5 %)."""
+    speed = 160 / 3.6
+    spectrum = acceleration_spectrum(P, "nonlinear", "ore-b176-low", speed)
+    lin = spectrum.linearisation
+    assert lin.method == "spectral" and lin.converged and lin.iterations <= 10
+    band = spectrum.rail_psd > 0
+    f = spectrum.frequency[band]
+    start = SecondarySuspension()
+    k0, c0 = start.kelvin_voigt(P)
+    w = 2 * math.pi * f
+    h = batched_receptance(vehicle_equations(P, start), f, speed,
+                           lin.complex_stiffness)
+    for b, (zb, _, pivot) in enumerate(BOGIES):
+        element = lin.complex_stiffness[b] / P.mix_elements_per_bogie + k0 + 1j * w * c0
+        g = np.abs(h[:, zb] - h[:, pivot]) ** 2 * spectrum.rail_psd[band]
+        assert np.all(element.imag[(g > 0.01 * g.max()) & (f >= 0.5)] > 0)
+        assert np.all(element.imag >= 0)
+        assert np.interp(10.0, f, element.real) > np.interp(1.0, f, element.real)
+        assert math.sqrt(np.trapezoid(g, f)) == pytest.approx(lin.compression_rms[b],
+                                                              rel=1e-9)
+        at = np.interp(lin.frequency[b], f, element.real)
+        assert lin.stiffness[b] == pytest.approx(at, rel=1e-9)
+        assert np.all(lin.remnant[1][b] >= 0)
+    psd, full = spectrum.psd["centre"], spectrum.frequency
+    above = full > f[-1]
+    share = np.trapezoid(psd[above], full[above]) / np.trapezoid(psd, full)
+    assert 0 < share < 0.05
