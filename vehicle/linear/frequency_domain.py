@@ -10,10 +10,15 @@ G_a(f) = |(2 pi f)^2 H(f)|^2 G_r(f) [(m/s^2)^2/Hz].
 The nonlinear variant is represented by equivalent-linear elements, each
 bogie's apart, consistent with its own response:
 
-- ``linearisation="statistical"`` (the default): the element law driven by
-  a Gaussian record of its own compression spectrum, k and c fitted to the
-  law's force in the mean square, iterated to a fixed point
-  (:func:`statistical_consistent`; 3-4 iterations, under a second);
+- ``linearisation="spectral"`` (the default): the element law driven by a
+  Gaussian record of its own compression spectrum, the element taken as the
+  complex stiffness K(f) = G_zF / G_zz that predicts the law's force frequency
+  by frequency, and the force it cannot predict (the friction's harmonics,
+  G_FF - |G_zF|^2 / G_zz) added as a force input above the rail's band,
+  where no linear element responds; iterated to a fixed point
+  (:func:`spectral_consistent`; 2-4 iterations, under half a second);
+- ``"statistical"``: the same record, one k and c fitted to the law's force
+  in the mean square (:func:`statistical_consistent`);
 - ``"amplitude"``: the harmonically equivalent Kelvin-Voigt element at the
   amplitude sqrt(2) sigma of the compression and its mean frequency
   sqrt(m2/m0) (:func:`amplitude_consistent`);
@@ -24,10 +29,12 @@ Measured against the nonlinear coach in Exudyn (benchmarks/
 bench_linearisation.py: three elements, 80-200 km/h, both ORE B176
 levels, 12 km realisations on which the linear coach agrees within 0.63 %;
 144 comparisons of the carbody rms and 6 x Wb rms at three points):
-statistical 3.4 % at most, 1.3 % on average, 72 % within 2 %; amplitude
-12.5 %, 3.8 %, 19 %; fixed (5 mm, 1.5 Hz) 8.9 %, 2.7 %, 42 %. A harmonic
-match at one amplitude misses how the friction reverses on every small
-ripple of a broadband motion; the statistical fit sees it.
+spectral 2.03 % at most, 0.63 % on average, 143 of 144 within 2 %;
+statistical 3.4 %, 1.3 %, 72 %; amplitude 12.5 %, 3.8 %, 19 %; fixed
+(5 mm, 1.5 Hz) 8.9 %, 2.7 %, 42 %. A friction element sticks on the small
+fast ripples of a broadband motion and slides on its large slow swings: one
+k and c is right on average and wrong at both ends of the band, a harmonic
+match at one amplitude misses the ripples altogether.
 """
 
 from __future__ import annotations
