@@ -53,7 +53,7 @@ def ride_report(out: Path, scenario, run, figures: list[str]) -> None:
         *([f"No frequency-domain estimate: {run.spectrum_note}.", ""]
           if run.spectrum_note else [] if fd is None else [
             "Frequency-domain estimate (linearised; a nonlinear secondary by "
-            "statistical linearisation of each bogie's elements): "
+            "spectral linearisation of each bogie's elements): "
             "rms " + ", ".join(f"{k} {v:.3f} m/s^2" for k, v in fd.rms.items())
             + ".", ""]),
         f"N_MVZ rests on {run.metrics.n_mvz_blocks} consecutive 5-s blocks "
