@@ -14,7 +14,7 @@ bogie's apart, consistent with its own response:
   Gaussian record of its own compression spectrum, the element taken as the
   complex stiffness K(f) = G_zF / G_zz that predicts the law's force frequency
   by frequency, and the force it cannot predict (the friction's harmonics,
-  G_FF - |G_zF|^2 / G_zz) added as a force input above the rail's band,
+  ``G_FF - |G_zF|^2 / G_zz``) added as a force input above the rail's band,
   where no linear element responds; iterated to a fixed point
   (:func:`spectral_consistent`; 2-4 iterations, under half a second);
 - ``"statistical"``: the same record, one k and c fitted to the law's force
@@ -29,7 +29,10 @@ Measured against the nonlinear coach in Exudyn (benchmarks/
 bench_linearisation.py: three elements, 80-200 km/h, both ORE B176
 levels, 12 km realisations on which the linear coach agrees within 0.63 %;
 144 comparisons of the carbody rms and 6 x Wb rms at three points):
-spectral 2.03 % at most, 0.63 % on average, 143 of 144 within 2 %;
+spectral 2.03 % at most, 0.63 % on average, 143 of 144 within 2 % (on
+24 km realisations 2.59 %, 0.59 %, 142 of 144: the centre's Wb-weighted rms
+with doubled friction at 160 km/h, where the harmonics inside the band,
+not added, matter);
 statistical 3.4 %, 1.3 %, 72 %; amplitude 12.5 %, 3.8 %, 19 %; fixed
 (5 mm, 1.5 Hz) 8.9 %, 2.7 %, 42 %. A friction element sticks on the small
 fast ripples of a broadband motion and slides on its large slow swings: one
@@ -91,7 +94,7 @@ class Linearisation:
     remnant : tuple or None
         Spectral only: (frequencies [Hz], (front, rear) PSD [N^2/Hz]) of the
         part of each bogie's element force that no linear element predicts
-        from its compression, G_FF - |G_zF|^2 / G_zz: the friction's
+        from its compression, ``G_FF - |G_zF|^2 / G_zz``: the friction's
         harmonics, a force input of its own.
     """
 
@@ -482,7 +485,7 @@ def spectral_consistent(params: CoachParameters, start: SecondarySuspension,
     Spectral linearisation: as :func:`statistical_consistent`, the element
     law is driven by a Gaussian record of its own compression spectrum
     (:data:`SPECTRAL_RECORD`), but instead of one k and c the element
-    becomes the complex stiffness K(f) = G_zF(f) / G_zz(f), the
+    becomes the complex stiffness K(f) = ``G_zF(f) / G_zz(f)``, the
     cross-spectrum of compression and force over the compression's
     autospectrum (Welch, :data:`SPECTRAL_SEGMENT` segments): the linear
     element that best predicts the law's force at each frequency apart.
@@ -565,7 +568,7 @@ def _frequency_response(z: np.ndarray, force: np.ndarray, rate: float,
                         segment: int) -> tuple:
     """H1 estimate of force over compression, and the force's remnant PSD.
 
-    Returns (frequencies [Hz], G_zF / G_zz [N/m], G_FF - |G_zF|^2 / G_zz
+    Returns (frequencies [Hz], G_zF / G_zz [N/m], ``G_FF - |G_zF|^2 / G_zz``
     [N^2/Hz]), the zero frequency left out.
     """
     from scipy.signal import csd, welch
