@@ -49,7 +49,10 @@ def write_line(out: Path, scenario, survey) -> None:
         "totals": survey.totals, "limits": survey.limits,
         "speed": survey.speed, "variant": survey.variant,
         "pieces": survey.pieces, "events": survey.events,
-        "sections": len(survey.sections), "hot_spots": survey.hot_spots,
+        "sections": len(survey.sections),
+        # a section without a 5-s block has no N_MVZ: null, not a bare NaN
+        "hot_spots": [{k: None if isinstance(v, float) and not math.isfinite(v)
+                       else v for k, v in row.items()} for row in survey.hot_spots],
         "wall_time": survey.wall_time, "simulation_time": survey.simulation_time,
         "files": survey.files,
         "units": {"totals": "rms, max: m/s^2; n_mvz: -; duration: s",
