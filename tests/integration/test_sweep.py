@@ -237,12 +237,17 @@ def _workers_of(pid):
 
 
 def _wait_until_idle(pid, process, timeout=120):
-    """Wait until ``pid`` has used no CPU for a second (its point is done)."""
+    """Wait until ``pid`` has used no CPU for a second (its point is done).
+
+    A worker that has exited is idle too (seen once on a loaded machine).
+    """
     deadline = time.monotonic() + timeout
     last, since = _cpu_ticks(pid), time.monotonic()
     while time.monotonic() < deadline:
         assert process.poll() is None, process.communicate()
         time.sleep(0.2)
+        if not os.path.exists(f"/proc/{pid}"):
+            return
         now = _cpu_ticks(pid)
         if now != last:
             last, since = now, time.monotonic()
