@@ -111,9 +111,10 @@ class TimeSeriesStore:
         """Append one segment: an array per column, all of one length.
 
         Rows are written in whole HDF5 chunks (a chunk written in parts is
-        decompressed and compressed again at every part: measured, five times
-        the cost); the rows of a last, partial chunk wait in memory until
-        more come or :meth:`write_pending` or :meth:`close`. A run killed
+        decompressed and compressed again at every part: measured, segments
+        of 15 000 rows took 1.6 times as long); the rows of a last, partial
+        chunk wait in memory until more come or :meth:`write_pending` or
+        :meth:`close`. A run killed
         outright loses at most those (fewer than a chunk, 65 s at 250 Hz).
         """
         sizes = {np.asarray(v).size for v in columns.values()}
