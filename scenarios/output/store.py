@@ -114,8 +114,8 @@ class TimeSeriesStore:
         decompressed and compressed again at every part: measured, segments
         of 15 000 rows took 1.6 times as long); the rows of a last, partial
         chunk wait in memory until more come or :meth:`write_pending` or
-        :meth:`close`. A run killed
-        outright loses at most those (fewer than a chunk, 65 s at 250 Hz).
+        :meth:`close`. A run killed outright loses at most those (fewer than
+        a chunk, 65 s at 250 Hz).
         """
         sizes = {np.asarray(v).size for v in columns.values()}
         if set(columns) != set(self.units) or len(sizes) != 1:
