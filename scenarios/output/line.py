@@ -24,12 +24,10 @@ _COLOURS = {"centre": "C0", "front": "C1", "rear": "C2"}
 
 
 def _with_units(rows: list[dict]) -> list[dict]:
-    from ..run.line import SECTION_UNITS
+    from ..run.line import section_units
 
-    def unit(key):
-        return SECTION_UNITS.get(key) or SECTION_UNITS[key.rsplit("_", 1)[0] + "_*"]
-
-    return [{f"{k} [{unit(k)}]": v for k, v in row.items()} for row in rows]
+    return [{f"{k} [{u}]": row[k] for k, u in section_units(row).items()}
+            for row in rows]
 
 
 def write_line(out: Path, scenario, survey) -> None:

@@ -1,7 +1,7 @@
 """The ``line`` kind: a whole line at bounded memory, comfort against chainage.
 
-A line is synthesised (one realisation of the [track] spectrum, graded in
-stretches of changing quality, :func:`~railride.vehicle.track.line.graded_line`)
+A line is synthesised (stretches of changing quality, each a realisation of
+the [track] spectrum, :func:`~railride.vehicle.track.line.graded_line`)
 or measured (a geometry file of the whole line read in chunks, its gaps,
 dropouts, repeated and backward chainage repaired or split as the scenario
 says, :func:`~railride.vehicle.track.measured.read_geometry`; every piece is
@@ -37,7 +37,7 @@ from .resources import check_resources, estimate_line
 from .validation import validate
 
 __all__ = ["LineSurvey", "LinePiece", "run_line", "check_line", "line_pieces",
-           "CARBODY_POINTS"]
+           "section_units", "SECTION_UNITS", "CARBODY_POINTS"]
 
 #: The rated carbody points, in the order of the tables.
 CARBODY_POINTS = ("centre", "front", "rear")
@@ -49,8 +49,8 @@ class LinePiece:
 
     Attributes
     ----------
-    profile : TrackProfile
-        Its rail, from 0, ramped in.
+    profile : WindowedProfile
+        Its rail, from 0, ramped in (made window by window).
     chainage : float
         Chainage of its first sample [m].
     distance : float
@@ -82,10 +82,18 @@ class LineSurvey:
         What was repaired or split in a measured geometry.
     pieces : list of tuple
         (first chainage, last chainage) of each piece run [m].
+    speed : float
+        Running speed [m/s].
+    variant : str
+        Secondary suspension variant.
+    limits : dict
+        The carbody limits held against [m/s^2].
     wall_time, simulation_time : float
-        Wall time of the whole run and of the solver alone [s].
+        Wall time of the run up to its tables, and of its segments' solves [s].
     folder : pathlib.Path or None
         Where the results were written.
+    files : dict
+        Size of each file written [bytes].
     """
 
     sections: list
@@ -391,7 +399,7 @@ def _survey(scenario: Scenario, out: Path, progress: bool) -> LineSurvey:
                                                 **dict.fromkeys(CARBODY_POINTS,
                                                                 "m/s^2")})
         store.write_arrays("sections", {k: [r[k] for r in rows] for k in rows[0]},
-                           _units(rows[0]))
+                           section_units(rows[0]))
     except BaseException:
         if store is not None:
             store.close(complete=False, interrupted_at=last_time)
@@ -450,14 +458,10 @@ def _comfort(rides, pieces, lead, offsets) -> dict:
             **{p: np.concatenate(v) for p, v in values.items()}}
 
 
-def _units(row: dict) -> dict:
-    out = {}
-    for key in row:
-        unit = SECTION_UNITS.get(key)
-        if unit is None:
-            unit = SECTION_UNITS[key.rsplit("_", 1)[0] + "_*"]
-        out[key] = unit
-    return out
+def section_units(row: dict) -> dict:
+    """The unit of each column of a section row (:data:`SECTION_UNITS`)."""
+    return {key: SECTION_UNITS.get(key) or SECTION_UNITS[key.rsplit("_", 1)[0] + "_*"]
+            for key in row}
 
 
 def _hot_spots(rows: list, count: int) -> list:
