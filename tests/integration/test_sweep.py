@@ -266,13 +266,27 @@ def test_second_ctrl_c_keeps_what_the_workers_finished(small_scenario, tmp_path)
     # Two Ctrl-C then stop at once, and that result is recorded, not thrown
     # away ("0 of 4 points are done" with four workers).
     path = small_scenario(**dict(LONG, seeds="[1, 2, 3]"))
-    results = tmp_path / "res"
-    process = _cli(["sweep", str(path), "--results", str(results), "--workers", "2",
-                    "--quiet"], start_new_session=True)
-    _wait_for_points(results, 1, process)  # the parent's first point
-    (child,) = _workers_of(process.pid)
-    _wait_until_idle(child, process)  # its only point is done, nothing left
-    assert _points_done(results) == 1, "the parent recorded the child's point"
+    # The state this test needs (the child idle, its result waiting in the
+    # parent, the parent's point running) depends on how the points fall to
+    # the processes; when the child took two points, or the sweep ended
+    # first, the attempt is made again (at most three times).
+    for attempt in range(3):
+        results = tmp_path / f"res{attempt}"
+        process = _cli(["sweep", str(path), "--results", str(results), "--workers",
+                        "2", "--quiet"], start_new_session=True)
+        try:
+            _wait_for_points(results, 1, process)  # the parent's first point
+            (child,) = _workers_of(process.pid)
+            _wait_until_idle(child, process)  # its only point is done, nothing left
+            if _points_done(results) == 1 and os.path.exists(f"/proc/{child}"):
+                break
+        except (AssertionError, ValueError):  # the sweep ended, or no child yet
+            pass
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGKILL)
+        process.communicate()
+    else:
+        raise AssertionError("three attempts never reached the state the test needs")
     for _ in range(2):
         process.send_signal(signal.SIGINT)
         time.sleep(0.05)
