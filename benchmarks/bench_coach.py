@@ -32,11 +32,12 @@ def main():
                      f"{step * 1e3:g} ms",
                      f"{wall:.3f} s wall, real-time factor {duration / wall:.0f}, "
                      f"{wall / (duration / step) * 1e6:.1f} us/step"))
-    wall, _ = timed(lambda: acceleration_spectrum(
-        REFERENCE_COACH, SecondarySuspension("nonlinear"), "ore-b176-low", SPEED),
-        args.repeat)
-    rows.append(("frequency domain: PSD + rms, 3 points, one speed",
-                 f"{wall * 1e3:.2f} ms"))
+    for linearisation in ("fixed", "spectral"):
+        wall, _ = timed(lambda m=linearisation: acceleration_spectrum(
+            REFERENCE_COACH, SecondarySuspension("nonlinear"), "ore-b176-low", SPEED,
+            linearisation=m), args.repeat)
+        rows.append((f"frequency domain, {linearisation} linearisation: PSD + rms, "
+                     "3 points", f"{wall * 1e3:.2f} ms"))
     width = max(len(r[0]) for r in rows)
     print(f"{'benchmark':<{width}}  result (median of {args.repeat})")
     for name, value in rows:
