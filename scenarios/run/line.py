@@ -207,14 +207,14 @@ def _check_unused(values: Mapping) -> None:
 
 
 def _check_quality_spacing(spacing, what: str) -> None:
-    """The D1 band (3-25 m) needs at least four samples per 3 m."""
-    from ...vehicle.track.quality import D_BANDS
+    """The sections' D1 quality needs the band-pass's spacing."""
+    from ...vehicle.track.quality import D_BANDS, max_spacing
 
-    shortest = D_BANDS["D1"][0]
-    if spacing > shortest / 4 + 1e-12:
+    if spacing > max_spacing("D1") + 1e-12:
         raise InputError(f"{what} {spacing:g} m is too coarse for the D1 track "
-                         f"quality of the sections (wavelengths from {shortest:g} "
-                         f"m); allowed: at most {shortest / 4:g} m")
+                         f"quality of the sections (wavelengths from "
+                         f"{D_BANDS['D1'][0]:g} m); allowed: at most "
+                         f"{max_spacing('D1'):g} m")
 
 
 def _check_line_values(line: Mapping, run: Mapping, speed: float) -> None:

@@ -134,9 +134,8 @@ def _with_elements(base: VehicleEquations, params: CoachParameters, assembled,
     k, c = base.stiffness.copy(), base.damping.copy()
     n_el = params.mix_elements_per_bogie
     k_0, c_0 = assembled
-    for (zb, _, pivot), k_el, c_el in zip(BOGIES, stiffness, damping, strict=True):
-        d = np.zeros(k.shape[0])
-        d[zb], d[pivot] = 1.0, -1.0
+    for d, k_el, c_el in zip(_compression_directions(base), stiffness, damping,
+                             strict=True):
         k += n_el * (k_el - k_0) * np.outer(d, d)
         c += n_el * (c_el - c_0) * np.outer(d, d)
     return replace(base, stiffness=k, damping=c,
@@ -560,8 +559,7 @@ def spectral_consistent(params: CoachParameters, start: SecondarySuspension,
                                                                   strict=True)),
         tuple(math.sqrt(2.0) * r for r in rms), tuple(mean_f), tuple(rms),
         iterations, converged, "spectral",
-        tuple(n_el * (k_el - (k0 + 1j * w * c0)) for k_el in element),
-        (f_w, tuple(remnants)))
+        tuple(extra), (f_w, tuple(remnants)))
 
 
 def _frequency_response(z: np.ndarray, force: np.ndarray, rate: float,

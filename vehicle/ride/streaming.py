@@ -204,7 +204,6 @@ class StreamedRide:
         self.weight = {p: FilterStream(taps) for p in self.points}
         self.block = int(round(_BLOCK * self.fs))
         self.received = 0
-        self.filtered_done = 0
         self.weighted_done = 0
         self.raw_sum = dict.fromkeys(self.points, 0.0)
         self.raw_squares = dict.fromkeys(self.points, 0.0)
@@ -264,7 +263,6 @@ class StreamedRide:
             self._add_filtered(p, index[rated], kept)
             self._add_weighted(p, self.weight[p].push(a))
         self.received += n
-        self.filtered_done = self.received
         self._close_sections()
         return filtered_out
 
@@ -330,7 +328,7 @@ class StreamedRide:
             ready = list(self.open)
         else:
             # a section is complete once both records are past its end
-            passed = min(self.filtered_done, self.weighted_done - self.block)
+            passed = min(self.received, self.weighted_done - self.block)
             last = int(self._section_of(max(passed - 1, 0))) if passed > 0 else None
             ready = [k for k in self.open if last is not None and k < last]
         for k in sorted(ready):

@@ -29,7 +29,7 @@ import numpy as np
 from ...errors import InputError, lookup
 from .profile import TrackProfile
 
-__all__ = ["D_BANDS", "FILTER_ORDER", "SECTION_LENGTH", "TrackQuality",
+__all__ = ["D_BANDS", "FILTER_ORDER", "max_spacing", "SECTION_LENGTH", "TrackQuality",
            "band_response", "band_passed_level", "longitudinal_level_sd",
            "expected_sd", "graded_sections"]
 
@@ -56,6 +56,15 @@ def _band(band) -> tuple[str, tuple[float, float]]:
     return f"{low:g}-{high:g} m", (low, high)
 
 
+def max_spacing(band="D1") -> float:
+    """The coarsest sample spacing the band-pass of ``band`` takes [m].
+
+    Four samples per shortest wavelength of the band.
+    """
+    _, (low, _) = _band(band)
+    return low / 4
+
+
 def _sos(wavelengths, spacing: float, order: int):
     from scipy.signal import butter
 
@@ -64,10 +73,10 @@ def _sos(wavelengths, spacing: float, order: int):
         raise InputError(f"sample spacing {spacing!r} m; allowed: > 0")
     if not (isinstance(order, int) and 1 <= order <= 8):
         raise InputError(f"filter order {order!r}; allowed: an integer 1 to 8")
-    if low < 4 * spacing:
+    if spacing > max_spacing(wavelengths):
         raise InputError(f"the band's shortest wavelength {low:g} m needs a sample "
-                         f"spacing of at most {low / 4:g} m; the profile has "
-                         f"{spacing:g} m")
+                         f"spacing of at most {max_spacing(wavelengths):g} m; the "
+                         f"profile has {spacing:g} m")
     return butter(order, [1.0 / high, 1.0 / low], btype="bandpass", fs=1.0 / spacing,
                   output="sos")
 
