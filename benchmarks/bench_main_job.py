@@ -1,14 +1,17 @@
 """The main job end to end against its own simulation: railride run ride_quality.
 
-Run: python benchmarks/bench_main_job.py [--repeat 3]
+Run: python benchmarks/bench_main_job.py [--repeat 5]
 
-Each repeat runs ``railride run ride_quality`` in a fresh interpreter and
-times the whole command; the run's ``metrics.json`` holds the wall time of
-its simulation alone (``wall_time``: the Exudyn solve and the response read
-out). Prints the medians and their ratio (the issue's target: 1.5), and the
-phases of one run in this process (imports, simulation, rating, the
-frequency-domain estimate, the files, the figures) to show where the rest
-goes.
+Each repeat runs ``railride run ride_quality`` in a fresh interpreter, as
+the command line runs it (a helper process beside the solve) and with
+``--in-process`` (everything after the solve, in one process: the code
+before the helper), interleaved, and times the whole command. The run's
+``metrics.json`` holds the wall time of its simulation alone
+(``simulation_time``: the Exudyn model, its solve and the response read
+out) and with the rating (``wall_time``). Prints the medians and the ratio
+of the command to its simulation (the issue's target: 1.5), and the phases
+of one in-process run in this process (imports, simulation, rating, the
+frequency-domain estimate, the files, the figures).
 """
 
 import argparse
@@ -21,15 +24,16 @@ import time
 from pathlib import Path
 
 
-def command(folder: Path, k: int) -> tuple[float, float]:
+def command(folder: Path, name: str, *options: str) -> tuple[float, float, float]:
+    """(command wall time, simulation, simulation and rating) [s]."""
     start = time.perf_counter()
     subprocess.run([sys.executable, "-m", "railride", "run", "ride_quality",
-                    "--results", str(folder), "--run", f"r{k}", "--quiet"],
+                    "--results", str(folder), "--run", name, "--quiet", *options],
                    check=True, stdout=subprocess.DEVNULL)
     wall = time.perf_counter() - start
-    metrics = json.loads((folder / "ride_quality" / f"r{k}" / "metrics.json")
+    metrics = json.loads((folder / "ride_quality" / name / "metrics.json")
                          .read_text())
-    return wall, metrics["wall_time"]
+    return wall, metrics["simulation_time"], metrics["wall_time"]
 
 
 def phases(folder: Path) -> list[tuple[str, float]]:
@@ -53,7 +57,7 @@ def phases(folder: Path) -> list[tuple[str, float]]:
     point = grid(scenario)[0]
     run = run_point(scenario.values, point, scenario.base_dir)
     mark("simulate and rate")
-    run = ride._with_spectrum(scenario, run, point)
+    ride._spectrum(scenario, point)
     mark("frequency-domain estimate")
     from railride.scenarios.output.figures import ride_figures
     from railride.scenarios.output.tables import write_psd, write_timeseries
@@ -68,15 +72,21 @@ def phases(folder: Path) -> list[tuple[str, float]]:
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--repeat", type=int, default=5)
     args = parser.parse_args()
+    modes = {"helper (the default)": (), "--in-process": ("--in-process",)}
     with tempfile.TemporaryDirectory() as tmp:
-        runs = [command(Path(tmp), k) for k in range(args.repeat)]
-        wall = statistics.median(r[0] for r in runs)
-        simulation = statistics.median(r[1] for r in runs)
-        print(f"railride run ride_quality: {wall:.2f} s, its simulation "
-              f"{simulation:.2f} s, ratio {wall / simulation:.2f} (medians of "
-              f"{args.repeat})")
+        runs = {mode: [] for mode in modes}
+        for k in range(args.repeat):
+            for mode, options in modes.items():
+                runs[mode].append(command(Path(tmp), f"r{k}-{len(options)}", *options))
+        print(f"railride run ride_quality, medians of {args.repeat} (interleaved):")
+        for mode, rows in runs.items():
+            wall, simulation, rated = (statistics.median(r[i] for r in rows)
+                                       for i in range(3))
+            print(f"  {mode:<22} {wall:5.2f} s; simulation {simulation:.2f} s "
+                  f"(ratio {wall / simulation:.2f}), with the rating {rated:.2f} s "
+                  f"(ratio {wall / rated:.2f})")
         print("phases of one run in this process [s]:")
         for name, seconds in phases(Path(tmp)):
             print(f"  {name:<40} {seconds:6.2f}")

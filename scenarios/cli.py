@@ -10,6 +10,7 @@ scipy.signal nor matplotlib.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import os
@@ -347,8 +348,11 @@ def _cmd_run(args) -> int:
     scenario = load_scenario(_resolve_file(args.file))
     if scenario.kind in ("sweep", "test-zone"):
         return _cmd_sweep(args, scenario)
-    scenario.run(args.results, args.run, progress=not args.quiet,
-                 max_memory=_max_memory(args))
+    from .run import background
+
+    with background.allowed(False) if args.in_process else contextlib.nullcontext():
+        scenario.run(args.results, args.run, progress=not args.quiet,
+                     max_memory=_max_memory(args))
     return 0
 
 
@@ -386,6 +390,10 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--results", default="results", help="results root folder")
     run.add_argument("--run", default=None, help="run name (default: UTC time)")
     run.add_argument("--quiet", action="store_true", help="no progress display")
+    run.add_argument("--in-process", action="store_true", help=(
+        "a ride: rate it and write its files in this process after the solve "
+        "(default: in a helper process beside the solve, where the system can "
+        "fork)"))
     run.set_defaults(func=_cmd_run)
 
     sweep = sub.add_parser(
@@ -553,8 +561,11 @@ def main(argv: list[str] | None = None) -> int:
     command = argv is None and threading.current_thread() is threading.main_thread()
     if command:  # the process's command; a caller of main() keeps its own Ctrl-C
         signal.signal(signal.SIGINT, _sigint)
+    from .run import background
+
     try:
-        code = _main(argv)
+        with background.allowed(command):  # a helper process beside a solve
+            code = _main(argv)
     except KeyboardInterrupt:  # pressed while the previous one was reported
         code = 130
     if command:  # Python resets its handlers as it finalizes: a Ctrl-C then

@@ -18,7 +18,7 @@ from .ride.weighting import WEIGHTINGS
 
 __all__ = ["POINT_COLORS", "VARIANT_COLORS", "VIEWS", "draw", "draw_accelerations",
            "draw_modal", "draw_hysteresis", "draw_bogies", "draw_psd",
-           "draw_comfort"]
+           "draw_comfort", "envelope", "plain_log_labels", "ENVELOPE_POINTS"]
 
 #: Colour of each carbody point in every figure.
 POINT_COLORS = {"front": "tab:red", "centre": "tab:blue", "rear": "tab:green"}
@@ -31,16 +31,61 @@ def _late(response, run_in: float):
     return response.after(response.time[0] + run_in) if run_in > 0 else response
 
 
+#: Samples a time history is drawn with at most: a figure is a few thousand
+#: pixels wide, so more samples add drawing time, never detail.
+ENVELOPE_POINTS = 4000
+
+
+def envelope(t, y, points: int = ENVELOPE_POINTS):
+    """A long time history as drawn: each bin's minimum and maximum, in order.
+
+    Parameters
+    ----------
+    t, y : array_like
+        Times and values, equal length.
+    points : int
+        At most this many samples are returned (>= 4).
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        ``(t, y)`` unchanged when short enough; else, for each of
+        ``points // 2`` bins of consecutive samples, the samples of its
+        minimum and its maximum, in time order. Every peak of the record is
+        kept, so the line drawn covers what the full record's would.
+    """
+    t, y = np.asarray(t), np.asarray(y, dtype=float)
+    if y.size <= max(points, 4):
+        return t, y
+    width = -(-y.size // max(points // 2, 2))  # samples per bin
+    bins = -(-y.size // width)  # the last bin holds at least one sample
+    blocks = np.full(bins * width, np.nan)
+    blocks[:y.size] = y
+    blocks = blocks.reshape(bins, width)
+    start = np.arange(bins) * width
+    keep = np.unique(np.concatenate([start + np.nanargmin(blocks, axis=1),
+                                     start + np.nanargmax(blocks, axis=1)]))
+    return t[keep], y[keep]
+
+
+def plain_log_labels(axis) -> None:
+    """Label a log axis 1e-05, 1e-04, ... (plain text, no minor-tick labels)."""
+    from matplotlib.ticker import LogFormatter, NullFormatter
+
+    axis.set_major_formatter(LogFormatter(labelOnlyBase=True))
+    axis.set_minor_formatter(NullFormatter())
+
+
 def draw_accelerations(ax, response, run_in: float = 0.0, points=CARBODY_POINTS):
     """Carbody vertical acceleration against time at the rated points."""
     for point in points:
-        ax.plot(response.time, response.acceleration(point), lw=0.6,
+        ax.plot(*envelope(response.time, response.acceleration(point)), lw=0.6,
                 color=POINT_COLORS[point], label=point)
     if run_in > 0:
         ax.axvspan(response.time[0], response.time[0] + run_in, color="0.9",
                    label="run-in (not rated)")
     ax.set_xlabel("time [s]")
-    ax.set_ylabel("carbody acceleration [m/s$^2$]")
+    ax.set_ylabel("carbody acceleration [m/s²]")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="upper right")
     return ax
@@ -49,9 +94,9 @@ def draw_accelerations(ax, response, run_in: float = 0.0, points=CARBODY_POINTS)
 def draw_modal(ax, response, run_in: float = 0.0):
     """Carbody bounce [mm], pitch [mrad] and bending [mm] against time."""
     late = _late(response, run_in)
-    ax.plot(late.time, late.bounce * 1e3, lw=0.7, label="bounce [mm]")
-    ax.plot(late.time, late.pitch * 1e3, lw=0.7, label="pitch [mrad]")
-    ax.plot(late.time, late.bending * 1e3, lw=0.7, label="bending [mm]")
+    ax.plot(*envelope(late.time, late.bounce * 1e3), lw=0.7, label="bounce [mm]")
+    ax.plot(*envelope(late.time, late.pitch * 1e3), lw=0.7, label="pitch [mrad]")
+    ax.plot(*envelope(late.time, late.bending * 1e3), lw=0.7, label="bending [mm]")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("carbody modal coordinates")
     ax.grid(alpha=0.3)
@@ -85,7 +130,7 @@ def draw_bogies(ax, response, run_in: float = 0.0):
     """Bogie bounce [mm] against time."""
     late = _late(response, run_in)
     for side, z in zip(("front", "rear"), late.bogie_bounce, strict=True):
-        ax.plot(late.time, z * 1e3, lw=0.8, label=f"{side} bogie")
+        ax.plot(*envelope(late.time, z * 1e3), lw=0.8, label=f"{side} bogie")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("bogie bounce [mm]")
     ax.grid(alpha=0.3)
@@ -124,16 +169,17 @@ def draw_psd(ax, response, run_in: float = 0.0, points=CARBODY_POINTS,
     ax.set_xlim(0, f_max)
     top = ax.get_ylim()[1]
     ax.set_ylim(top * 10.0 ** -decades, top)
+    plain_log_labels(ax.yaxis)
     ax.set_xlabel("frequency [Hz]")
-    ax.set_ylabel("acceleration PSD [(m/s$^2$)$^2$/Hz]")
+    ax.set_ylabel("acceleration PSD [(m/s²)²/Hz]")
     ax.grid(alpha=0.3, which="both")
     handles, labels = ax.get_legend_handles_labels()
     if weighting:
         twin = ax.twinx()
         fw = np.linspace(0.05, f_max, 400)
         twin.plot(fw, WEIGHTINGS["Wb"].magnitude(fw) ** 2, color="0.4", lw=1.2,
-                  label="|Wb|$^2$ (EN 12299)")
-        twin.set_ylabel("|Wb|$^2$ [-]")
+                  label="|Wb|² (EN 12299)")
+        twin.set_ylabel("|Wb|² [-]")
         twin.set_ylim(0, 1.2)
         more = twin.get_legend_handles_labels()
         handles, labels = handles + more[0], labels + more[1]
@@ -151,7 +197,7 @@ def draw_comfort(ax, response, n_mvz: dict, run_in: float = 0.0):
                 lw=1.0, label=f"{point}: N_MVZ {n_mvz[point]:.2f}")
         ax.axhline(n_mvz[point] / 6, color=POINT_COLORS[point], ls=":", lw=0.8)
     ax.set_xlabel("time [s]")
-    ax.set_ylabel("Cc_z, Wb-weighted 5-s rms [m/s$^2$]")
+    ax.set_ylabel("Cc_z, Wb-weighted 5-s rms [m/s²]")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     return ax

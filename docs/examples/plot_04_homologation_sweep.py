@@ -107,7 +107,7 @@ for variant, rows in table.groupby("variant"):
     ax_nmv.plot(rows["speed_kmh"], rows["n_mvz_front"], "o-", label=variant)
 ax_rms.axhline(scenario.values["limits"]["max"], color="0.4", ls="--",
                label="limit")
-ax_rms.set_ylabel("0.4-10 Hz maximum, front [m/s$^2$]")
+ax_rms.set_ylabel("0.4-10 Hz maximum, front [m/s²]")
 ax_nmv.set_ylabel("N_MVZ, front [-]")
 for ax in (ax_rms, ax_nmv):
     ax.set_xlabel("speed [km/h]")

@@ -69,7 +69,7 @@ for ax, point in zip(axes, ("centre", "front"), strict=True):
     ax.set_title(f"carbody {point}")
     ax.set_xlabel("frequency [Hz]")
     ax.grid(alpha=0.3, which="both")
-axes[0].set_ylabel("acceleration PSD [(m/s$^2$)$^2$/Hz]")
+axes[0].set_ylabel("acceleration PSD [(m/s²)²/Hz]")
 axes[0].legend()
 fig.tight_layout()
 

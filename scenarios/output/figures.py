@@ -20,8 +20,8 @@ from ...vehicle.linear.equations import CARBODY_POINTS
 from .files import atomic_write_bytes
 
 __all__ = ["new_figure", "save_figure", "ride_figures", "comparison_figures",
-           "sweep_figures", "wheel_load_figure", "wheel_load_statistics_figure",
-           "along_car_figure", "carbody_study_figure"]
+           "ride_figure_tasks", "sweep_figures", "wheel_load_figure",
+           "wheel_load_statistics_figure", "along_car_figure", "carbody_study_figure"]
 
 
 def new_figure(rows: int = 1, cols: int = 1, **kwargs):
@@ -32,10 +32,18 @@ def new_figure(rows: int = 1, cols: int = 1, **kwargs):
     return fig, fig.subplots(rows, cols, **kwargs)
 
 
-def save_figure(fig, path: Path) -> str:
-    """Save ``fig`` as PNG atomically; return the file name."""
+def save_figure(fig, path: Path, margins: dict | None = None) -> str:
+    """Save ``fig`` as PNG atomically; return the file name.
+
+    ``margins`` (``subplots_adjust``'s, figure fractions) place the axes;
+    without them, ``tight_layout`` does, at the cost of a second drawing
+    of every text (a quarter of a ride figure's time, measured).
+    """
     buffer = io.BytesIO()
-    fig.tight_layout()
+    if margins is None:
+        fig.tight_layout()
+    else:
+        fig.subplots_adjust(**margins)
     fig.savefig(buffer, format="png", dpi=110)
     atomic_write_bytes(path, buffer.getvalue())
     return path.name
@@ -43,61 +51,93 @@ def save_figure(fig, path: Path) -> str:
 
 def ride_figures(out: Path, run) -> list[str]:
     """Accelerations, PSDs (Wb overlay), in-vehicle loops, comfort, modal."""
-    response, metrics, run_in = run.response, run.metrics, run.run_in
-    names = []
+    return [draw() for _, draw in ride_figure_tasks(out, run)]
 
+
+def ride_figure_tasks(out: Path, run) -> list[tuple[float, object]]:
+    """The figures of :func:`ride_figures`, each a (cost, draw) pair.
+
+    ``draw()`` writes one figure and returns its name; the cost is its
+    relative drawing time (measured), by which a helper process shares them
+    with its fork (:func:`railride.scenarios.run.background.split`).
+    """
+    tasks = [(2.5, lambda: _accelerations_figure(out, run)),
+             (2.0, lambda: _psd_figure(out, run)),
+             (2.0, lambda: _hysteresis_figure(out, run)),
+             (1.2, lambda: _comfort_figure(out, run)),
+             (2.0, lambda: _modal_figure(out, run))]
+    if run.response.wheel_load is not None:
+        tasks.append((2.0, lambda: wheel_load_figure(out, run)))
+    if run.response.floor_positions:
+        tasks.append((1.5, lambda: along_car_figure(out, run)))
+    return tasks
+
+
+def _accelerations_figure(out: Path, run) -> str:
+    response, metrics = run.response, run.metrics
     fig, axes = new_figure(3, 1, figsize=(10, 7), sharex=True)
     for ax, point in zip(axes, CARBODY_POINTS, strict=True):
-        plots.draw_accelerations(ax, response, run_in, points=(point,))
+        plots.draw_accelerations(ax, response, run.run_in, points=(point,))
         ax.set_xlabel("")
-        ax.set_ylabel(f"{point} [m/s$^2$]")
-        ax.set_title(f"{point}: rms {metrics.rms[point]:.3f} m/s$^2$, "
+        ax.set_ylabel(f"{point} [m/s²]")
+        ax.set_title(f"{point}: rms {metrics.rms[point]:.3f} m/s², "
                      f"N_MVZ {metrics.n_mvz[point]:.2f}, Wz {metrics.wz[point]:.2f}",
                      fontsize=9)
     axes[-1].set_xlabel("time [s]")
     fig.suptitle("carbody vertical acceleration")
-    names.append(save_figure(fig, out / "accelerations.png"))
+    return save_figure(fig, out / "accelerations.png", dict(
+        left=0.085, right=0.985, bottom=0.085, top=0.905, hspace=0.3))
 
+
+def _psd_figure(out: Path, run) -> str:
+    metrics = run.metrics
     fig, ax = new_figure(figsize=(9, 5))
-    plots.draw_psd(ax, response, run_in, spectrum=run.spectrum, weighting=True)
+    plots.draw_psd(ax, run.response, run.run_in, spectrum=run.spectrum, weighting=True)
     for freq, label in ((metrics.bounce_peak, "bounce/pitch"),
                         (metrics.bending_peak, "bending")):
         ax.axvline(freq, color="0.5", ls=":", lw=1)
         ax.text(freq, ax.get_ylim()[1], f" {label}\n {freq:.2f} Hz", va="top",
                 fontsize=8)
     ax.set_title("carbody acceleration PSD with the Wb weighting")
-    names.append(save_figure(fig, out / "psd.png"))
+    return save_figure(fig, out / "psd.png", dict(left=0.105, right=0.92,
+                                                  bottom=0.115, top=0.925))
 
+
+def _hysteresis_figure(out: Path, run) -> str:
     fig, ax = new_figure(figsize=(7, 5))
-    plots.draw_hysteresis(ax, response, run_in)
-    ax.set_title(f"secondary elements in the vehicle ({response.variant})")
-    names.append(save_figure(fig, out / "hysteresis.png"))
+    plots.draw_hysteresis(ax, run.response, run.run_in)
+    ax.set_title(f"secondary elements in the vehicle ({run.response.variant})")
+    return save_figure(fig, out / "hysteresis.png", dict(left=0.11, right=0.975,
+                                                         bottom=0.115, top=0.925))
 
+
+def _comfort_figure(out: Path, run) -> str:
     fig, ax = new_figure(figsize=(9, 4.2))
-    plots.draw_comfort(ax, response, metrics.n_mvz, run_in)
+    plots.draw_comfort(ax, run.response, run.metrics.n_mvz, run.run_in)
     ax.set_title("EN 12299 continuous comfort (dotted: a_ZP95 = N_MVZ / 6)")
-    names.append(save_figure(fig, out / "comfort.png"))
+    return save_figure(fig, out / "comfort.png", dict(left=0.09, right=0.98,
+                                                      bottom=0.14, top=0.91))
 
+
+def _modal_figure(out: Path, run) -> str:
+    response = run.response
     fig, axes = new_figure(2, 1, figsize=(9, 6))
-    plots.draw_modal(axes[0], response, run_in)
-    late = response.after(response.time[0] + run_in)
+    plots.draw_modal(axes[0], response, run.run_in)
+    late = response.after(response.time[0] + run.run_in)
     for name in ("bounce", "pitch", "bending"):
         f, g = plots.response_psd(getattr(late, name), late.sample_rate)
         axes[1].semilogy(f, g, lw=0.9, label=name)
     axes[1].set_xlim(0, 15)
     top = axes[1].get_ylim()[1]
     axes[1].set_ylim(top * 1e-9, top)
+    plots.plain_log_labels(axes[1].yaxis)
     axes[1].set_xlabel("frequency [Hz]")
-    axes[1].set_ylabel("PSD [m$^2$/Hz], [rad$^2$/Hz]")
+    axes[1].set_ylabel("PSD [m²/Hz], [rad²/Hz]")
     axes[1].legend(fontsize=8)
     axes[1].grid(alpha=0.3, which="both")
     fig.suptitle("carbody modal coordinates")
-    names.append(save_figure(fig, out / "modal.png"))
-    if response.wheel_load is not None:
-        names.append(wheel_load_figure(out, run))
-    if response.floor_positions:
-        names.append(along_car_figure(out, run))
-    return names
+    return save_figure(fig, out / "modal.png", dict(left=0.1, right=0.98, bottom=0.1,
+                                                    top=0.92, hspace=0.3))
 
 
 def along_car_figure(out: Path, run, name: str = "along_car.png") -> str:
@@ -233,7 +273,7 @@ def comparison_figures(out: Path, runs) -> list[str]:
                 for point, style in (("centre", "o-"), ("front", "s--")):
                     ax.plot(v, [getattr(r.metrics, metric)[point] for r in chosen],
                             style, color=color, label=f"{variant}, {point}")
-        axes[0].set_ylabel("acceleration rms [m/s$^2$]")
+        axes[0].set_ylabel("acceleration rms [m/s²]")
         axes[1].set_ylabel("EN 12299 N_MVZ [-]")
         for ax in axes:
             ax.set_xlabel("speed [km/h]")
@@ -299,8 +339,8 @@ def sweep_figures(out: Path, rows: list[dict], limits) -> list[str]:
     names = wheel_load_statistics_figure(out, ok, "homologation sweep")
     groups = sorted({(r["spectrum"], r["variant"]) for r in ok})
     panels = (("n_mvz", "EN 12299 N_MVZ [-]", None),
-              ("max_filtered", "0.4-10 Hz maximum [m/s$^2$]", limits["max"]),
-              ("rms_filtered", "0.4-10 Hz rms [m/s$^2$]", limits["rms"]))
+              ("max_filtered", "0.4-10 Hz maximum [m/s²]", limits["max"]),
+              ("rms_filtered", "0.4-10 Hz rms [m/s²]", limits["rms"]))
     for stem, title in (("comfort_vs_speed", "comfort"),
                         ("acceleration_statistics_vs_speed", "statistics")):
         chosen = panels[:1] if stem == "comfort_vs_speed" else panels[1:]

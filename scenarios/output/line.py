@@ -67,9 +67,9 @@ def chainage_figure(path: Path, survey) -> str:
     start = np.array([r["chainage_start"] for r in rows]) / 1e3
     end = np.array([r["chainage_end"] for r in rows]) / 1e3
     fig, axes = new_figure(5, 1, figsize=(11, 11), sharex=True)
-    panels = (("max_filtered", "0.4-10 Hz max [m/s$^2$]", survey.limits["max"]),
-              ("rms_filtered", "0.4-10 Hz rms [m/s$^2$]", survey.limits["rms"]),
-              ("n_mvz", "N$_{MVZ}$ per section [-]", None))
+    panels = (("max_filtered", "0.4-10 Hz max [m/s²]", survey.limits["max"]),
+              ("rms_filtered", "0.4-10 Hz rms [m/s²]", survey.limits["rms"]),
+              ("n_mvz", "N_MVZ per section [-]", None))
     contiguous = _contiguous(start, end)
     for ax, (key, label, limit) in zip(axes[:3], panels, strict=True):
         for p in _POINTS:
@@ -91,7 +91,7 @@ def chainage_figure(path: Path, survey) -> str:
     cc = survey.comfort
     for p in _POINTS:
         axes[3].plot(cc["chainage"] / 1e3, cc[p], color=_COLOURS[p], lw=0.6, label=p)
-    axes[3].set_ylabel("Cc$_z$(t), 5 s [m/s$^2$]")
+    axes[3].set_ylabel("Cc_z(t), 5 s [m/s²]")
     axes[3].grid(alpha=0.3)
     quality = np.array([r["quality_d1"] for r in rows]) * 1e3
     if contiguous:

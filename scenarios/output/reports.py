@@ -31,7 +31,8 @@ def ride_report(out: Path, scenario, run, figures: list[str]) -> None:
         f"- secondary: {secondary}",
         f"- carbody: {carbody_line(run.coach)}",
         f"- evaluated: {m.duration:.1f} s after a {run.run_in:g} s run-in; "
-        f"simulation wall time {run.wall_time:.2f} s",
+        f"simulation wall time {run.simulation_time:.2f} s "
+        f"({run.wall_time:.2f} s with the rating)",
         "",
         "| carbody point | rms [m/s^2] | 0.4-10 Hz rms [m/s^2] | 0.4-10 Hz max "
         "[m/s^2] | N_MVZ [-] | comfort | Sperling Wz [-] | within limits |",

@@ -8,6 +8,7 @@ a file give the same numbers.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 import time
@@ -24,7 +25,8 @@ from ...vehicle.secondary import SecondarySuspension
 from ...vehicle.track import TrackProfile
 from ...vehicle.track.structure import RIGID, TrackModel
 
-__all__ = ["Run", "RunCollection", "RunPlan", "plan_run", "rate_run",
+__all__ = ["Run", "RunCollection", "RunPlan", "Rating", "plan_run", "rate_run",
+           "simulate_run",
            "whole_output_steps", "COMPARED_METRICS"]
 
 
@@ -45,11 +47,15 @@ class Run:
     response : VehicleResponse
         The time series.
     metrics : RideMetrics
-        The ride metrics after the run-in.
+        The ride metrics after the run-in (None in a run :func:`simulate_run`
+        gives, until it is rated).
     run_in : float
         Time left out of the metrics [s].
     wall_time : float
         Wall time of the simulation and rating [s].
+    simulation_time : float
+        Wall time of the simulation alone: the Exudyn model, its solve and
+        the response read out [s].
     track : dict
         What the track was: spectrum, seed and description where known.
     spectrum : AccelerationSpectrum or None
@@ -66,13 +72,14 @@ class Run:
     secondary: SecondarySuspension
     speed: float
     response: VehicleResponse
-    metrics: RideMetrics
+    metrics: RideMetrics | None
     run_in: float
     wall_time: float
     track: dict
     spectrum: object = None
     spectrum_note: str = ""
     loading: object = None
+    simulation_time: float = 0.0
 
     @property
     def variant(self) -> str:
@@ -212,7 +219,7 @@ class RunCollection(tuple):
                 ax.plot(run.response.time, run.response.acceleration(point), lw=0.6,
                         color=color, label=run.label)
                 ax.set_xlabel("time [s]")
-                ax.set_ylabel(f"carbody acceleration, {point} [m/s$^2$]")
+                ax.set_ylabel(f"carbody acceleration, {point} [m/s²]")
                 ax.legend(fontsize=8)
             else:
                 plots.draw_hysteresis(ax, run.response, run.run_in,
@@ -367,8 +374,23 @@ def rate_run(
     SimulationError
         If the solver fails.
     """
+    run, rating = simulate_run(coach, secondary, profile, speed, distance, time_step,
+                               output_step, run_in, limits, label, track, progress,
+                               track_model, wheel_defects, loading, floor_positions)
+    return rating(run)
+
+
+def simulate_run(coach, secondary, profile, speed, distance=None, time_step=2e-3,
+                 output_step=4e-3, run_in=5.0, limits=None, label=None, track=None,
+                 progress=None, track_model=RIGID, wheel_defects=(), loading=None,
+                 floor_positions=()) -> tuple[Run, Rating]:
+    """:func:`rate_run` up to its rating: the run unrated, and how to rate it.
+
+    The run's ``metrics`` are None until ``rating(run)``; the command line
+    rates it in a helper process (:mod:`.background`). Parameters are those
+    of :func:`rate_run`.
+    """
     from ...vehicle.exudyn.simulation import simulate
-    from ...vehicle.ride.evaluation import evaluate_ride
 
     if distance is None:
         distance = profile.length
@@ -384,15 +406,40 @@ def rate_run(
                         progress=progress, track=track_model,
                         wheel_defects=wheel_defects,
                         floor_positions=floor_positions)
-    metrics = evaluate_ride(response, plan.run_in, plan.limits,
-                            _peak_bands(coach, secondary))
-    rated = None
-    if track_model.wheelsets_have_mass:
-        from ...vehicle.ride.track_loading import evaluate_track_loading
+    seconds = time.perf_counter() - start
+    run = Run(label or f"{secondary.variant}, {plan.speed * 3.6:g} km/h", coach,
+              secondary, plan.speed, response, None, plan.run_in, seconds,
+              dict(track or {"description": profile.description}),
+              simulation_time=seconds)
+    return run, Rating(plan.limits, (loading or {}) if track_model.wheelsets_have_mass
+                       else None)
 
-        rated = evaluate_track_loading(response, plan.run_in, **(loading or {}))
-    return Run(label or f"{secondary.variant}, {plan.speed * 3.6:g} km/h", coach,
-               secondary, plan.speed, response, metrics, plan.run_in,
-               time.perf_counter() - start,
-               dict(track or {"description": profile.description}), loading=rated)
+
+@dataclass(frozen=True)
+class Rating:
+    """How a simulated run is rated: the carbody limits, the track loading.
+
+    Calling it on an unrated :class:`Run` gives the rated run: its ride
+    metrics and, on a flexible track (``loading`` not None), its track
+    loading; the rating's wall time is added to the run's.
+    """
+
+    limits: dict | None
+    loading: dict | None
+
+    def __call__(self, run: Run) -> Run:
+        """The rated run (``run`` unrated, from :func:`simulate_run`)."""
+        from ...vehicle.ride.evaluation import evaluate_ride
+
+        start = time.perf_counter()
+        metrics = evaluate_ride(run.response, run.run_in, self.limits,
+                                _peak_bands(run.coach, run.secondary))
+        loading = None
+        if self.loading is not None:
+            from ...vehicle.ride.track_loading import evaluate_track_loading
+
+            loading = evaluate_track_loading(run.response, run.run_in, **self.loading)
+        seconds = time.perf_counter() - start
+        return dataclasses.replace(run, metrics=metrics, loading=loading,
+                                   wall_time=run.wall_time + seconds)
 

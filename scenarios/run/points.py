@@ -4,7 +4,8 @@ Every list in a coach scenario ([track] spectra and seeds, [run] speeds,
 [secondary] variants) spans the grid; a point is one combination.
 :func:`check_point` makes every check a run makes before it simulates, so
 ``railride validate`` and a sweep refuse what a run would refuse;
-:func:`run_point` runs one point through :func:`~.collection.rate_run`.
+:func:`run_point` runs one point through :func:`~.collection.rate_run`
+(:func:`simulate_point`: up to its rating).
 """
 
 from __future__ import annotations
@@ -26,10 +27,11 @@ from ..config.build import (
     wheel_defects,
 )
 from ..config.loader import Scenario
-from .collection import Run, plan_run, rate_run
+from .collection import Rating, Run, plan_run, simulate_run
 from .resources import DEFAULT_MAX_MEMORY, check_resources, estimate_run
 
-__all__ = ["RunPoint", "grid", "check_point", "run_point", "PROFILE_MARGIN"]
+__all__ = ["RunPoint", "grid", "check_point", "run_point", "simulate_point",
+           "PROFILE_MARGIN"]
 
 #: Profile length beyond the distance run [m]: the spline's last sample.
 PROFILE_MARGIN = 1.0
@@ -194,25 +196,36 @@ def run_point(values: Mapping, point: RunPoint, base_dir=None, progress=None) ->
     progress : callable, optional
         Called with the fraction simulated, about a hundred times.
     """
+    run, rating = simulate_point(values, point, base_dir, progress)
+    return rating(run)
+
+
+def simulate_point(values: Mapping, point: RunPoint, base_dir=None,
+                   progress=None) -> tuple[Run, Rating]:
+    """:func:`run_point` up to the rating: the run unrated, and its rating.
+
+    See :func:`~.collection.simulate_run`; parameters are those of
+    :func:`run_point`.
+    """
     run, track, limits = values["run"], values["track"], values["limits"]
     coach = coach_parameters(values)
     profile = track_profile(track, point.spectrum, point.seed,
                             run["distance"] + PROFILE_MARGIN, base_dir)
     if point.scale != 1.0:
         profile = profile.scaled(point.scale)
-    return rate_run(coach, secondary_variant(values["secondary"], point.variant),
-                    profile, point.speed, run["distance"], run["time_step"],
-                    run["output_step"], run["run_in"], limits,
-                    label=point.key,
-                    track={"spectrum": point.spectrum, "seed": point.seed,
-                           "description": profile.description,
-                           **({"section": point.section, "quality": point.quality,
-                               "scale": point.scale} if point.section >= 0
-                              else {})},
-                    progress=progress, track_model=track_model(track),
-                    wheel_defects=wheel_defects(values, coach),
-                    loading=loading_options(values),
-                    floor_positions=run["floor_positions"])
+    return simulate_run(coach, secondary_variant(values["secondary"], point.variant),
+                        profile, point.speed, run["distance"], run["time_step"],
+                        run["output_step"], run["run_in"], limits,
+                        label=point.key,
+                        track={"spectrum": point.spectrum, "seed": point.seed,
+                               "description": profile.description,
+                               **({"section": point.section, "quality": point.quality,
+                                   "scale": point.scale} if point.section >= 0
+                                  else {})},
+                        progress=progress, track_model=track_model(track),
+                        wheel_defects=wheel_defects(values, coach),
+                        loading=loading_options(values),
+                        floor_positions=run["floor_positions"])
 
 
 def loading_options(values: Mapping) -> dict:

@@ -12,11 +12,13 @@ import dataclasses
 from pathlib import Path
 
 from ...errors import InputError
+from ..config.build import coach_parameters, secondary_variant
 from ..config.loader import Scenario
 from ..output.files import check_run_name, check_writable, run_folder, write_json
 from ..output.progress import Progress
+from .background import Helper, split
 from .collection import Run, RunCollection
-from .points import RunPoint, grid, run_point
+from .points import RunPoint, grid, run_point, simulate_point
 from .validation import validate
 
 __all__ = ["run_ride", "run_comparison", "run_grid", "coach_references",
@@ -29,6 +31,7 @@ METRIC_UNITS = {
     "bending_peak": "Hz", "bounce_rms": "m", "pitch_rms": "rad",
     "bending_rms": "m", "element_compression_max": "m", "element_force_rms": "N",
     "duration": "s", "speed": "m/s", "speed_kmh": "km/h", "wall_time": "s",
+    "simulation_time": "s",
     # on a flexible track, per wheelset N = 1-4 (per wheel: half a wheelset)
     "q0_*": "N", "q_max_*": "N", "q_min_*": "N", "q_p9985_*": "N", "q_p0015_*": "N",
     "q_limit_*": "N", "q_passes_*": "-", "q_all_pass": "-", "p1_*": "N", "p2_*": "N",
@@ -57,20 +60,59 @@ def coach_references(scenario: Scenario) -> list[str]:
                    "en14363"]
 
 
-def _with_spectrum(scenario: Scenario, run: Run, point: RunPoint) -> Run:
-    """The run with the frequency-domain estimate of its point beside it."""
+def _spectrum(scenario: Scenario, point: RunPoint) -> tuple[object, str]:
+    """The frequency-domain estimate of a point, or why there is none.
+
+    Returns
+    -------
+    tuple
+        (:class:`~railride.vehicle.linear.frequency_domain.AccelerationSpectrum`
+        or None, the reason there is none or "").
+    """
     from ...vehicle.linear.frequency_domain import acceleration_spectrum
 
     track = scenario.section("track")
     if track["profile_file"]:
-        return run
+        return None, ""
+    values = scenario.values
     try:
-        spectrum = acceleration_spectrum(run.coach, run.secondary, point.spectrum,
-                                         point.speed,
-                                         (track["band_min"], track["band_max"]))
+        return acceleration_spectrum(coach_parameters(values),
+                                     secondary_variant(values["secondary"],
+                                                       point.variant),
+                                     point.spectrum, point.speed,
+                                     (track["band_min"], track["band_max"])), ""
     except InputError as error:  # e.g. no equivalent-linear element (D >= pi)
-        return dataclasses.replace(run, spectrum_note=str(error))
-    return dataclasses.replace(run, spectrum=spectrum)
+        return None, str(error)
+
+
+def _prepare(scenario: Scenario, point: RunPoint) -> tuple[object, str]:
+    """What a ride's rating and files need before its response.
+
+    The modules the rating and the figures import (scipy.signal,
+    matplotlib), and the frequency-domain estimate: in a helper process,
+    all of it while the solve runs (:mod:`.background`).
+    """
+    import scipy.signal  # noqa: F401  (the rating's filters and spectra)
+
+    from ..output import figures  # noqa: F401  (matplotlib)
+
+    return _spectrum(scenario, point)
+
+
+def _finish(prepared: tuple[object, str], job: tuple) -> tuple:
+    """Rate a simulated ride and write its files; what the run gained.
+
+    ``job`` is (the unrated run, its :class:`~.collection.Rating`, the run
+    folder or None). Returns (metrics, track loading, spectrum, spectrum
+    note, wall time, figure names): the parts of the rated run that the
+    caller, which holds the response already, does not have.
+    """
+    run, rating, out = job
+    spectrum, note = prepared
+    run = dataclasses.replace(rating(run), spectrum=spectrum, spectrum_note=note)
+    figures = write_ride_files(out, run) if out is not None else []
+    return run.metrics, run.loading, run.spectrum, run.spectrum_note, \
+        run.wall_time, figures
 
 
 def run_ride(scenario: Scenario, results: str | Path | None = None,
@@ -80,42 +122,72 @@ def run_ride(scenario: Scenario, results: str | Path | None = None,
 
     Writes ``timeseries.csv``, ``psd.csv``, ``metrics.json``, five figures
     and ``report.md`` beside the run record. The scenario is validated
-    first (:func:`~.validation.validate`); nothing runs if it fails.
+    first (:func:`~.validation.validate`); nothing runs if it fails. From
+    the command line, the rating, the estimate and the files are made in a
+    helper process beside the solve (:mod:`.background`).
     """
     validate(scenario, max_memory, results)
     check_run_name(run_name)
     check_writable(results)
     point = grid(scenario)[0]
-    bar = Progress(100, f"simulating {point.key}", progress)
-    run = run_point(scenario.values, point, scenario.base_dir,
-                    progress=lambda fraction: bar.step(f"{fraction:.0%}"))
-    run = _with_spectrum(scenario, run, point)
-    if results is not None:
+    with Helper(_prepare, scenario, point) as helper:
+        bar = Progress(100, f"simulating {point.key}", progress)
+        run, rating = simulate_point(scenario.values, point, scenario.base_dir,
+                                     progress=lambda f: bar.step(f"{f:.0%}"))
+        if results is None:
+            return RunCollection([_rated(run, helper.finish(_finish,
+                                                            (run, rating, None)))])
         with run_folder(scenario, results, run_name,
                         coach_references(scenario)) as out:
-            write_ride(out, scenario, run)
+            gained = helper.finish(_finish, (run, rating, out))
+            run = _rated(run, gained)
+            write_ride_record(out, scenario, run, gained[-1])
     return RunCollection([run])
 
 
-def write_ride(out: Path, scenario: Scenario, run: Run) -> None:
-    """Everything a ride run folder holds besides its record."""
-    from ..output.figures import ride_figures
-    from ..output.reports import ride_report
+def _rated(run: Run, gained: tuple) -> Run:
+    metrics, loading, spectrum, note, wall_time, _ = gained
+    return dataclasses.replace(run, metrics=metrics, loading=loading,
+                               spectrum=spectrum, spectrum_note=note,
+                               wall_time=wall_time)
+
+
+def write_ride_files(out: Path, run: Run) -> list[str]:
+    """A rated ride's tables and figures; returns the figure names.
+
+    In a helper process, shared with a fork of it (:func:`.background.split`).
+    """
+    from ..output.figures import ride_figure_tasks
     from ..output.tables import write_psd, write_table, write_timeseries
 
-    write_timeseries(out / "timeseries.csv", run.response)
-    write_psd(out / "psd.csv", run.response, run.run_in)
+    tables = [(4.0, lambda: write_timeseries(out / "timeseries.csv", run.response)),
+              (0.5, lambda: write_psd(out / "psd.csv", run.response, run.run_in))]
     if run.response.floor_positions:
-        write_table(out / "along_car.csv", run.along_car())
-    figures = ride_figures(out, run)
+        tables.append((0.2, lambda: write_table(out / "along_car.csv",
+                                                run.along_car())))
+    figures = ride_figure_tasks(out, run)
+    return split(tables + figures)[len(tables):]
+
+
+def write_ride_record(out: Path, scenario: Scenario, run: Run,
+                      figures: list[str]) -> None:
+    """A rated ride's ``metrics.json`` and ``report.md``."""
+    from ..output.reports import ride_report
+
     write_json(out / "metrics.json", {
         "point": run.row(), "metrics": {
             **run.metrics.flat(),
             **(run.loading.flat() if run.loading is not None else {})},
         "secondary": run.secondary.describe(run.coach),
         "frequency_domain_rms": None if run.spectrum is None else run.spectrum.rms,
-        "wall_time": run.wall_time, "units": METRIC_UNITS, "figures": figures})
+        "wall_time": run.wall_time, "simulation_time": run.simulation_time,
+        "units": METRIC_UNITS, "figures": figures})
     ride_report(out, scenario, run, figures)
+
+
+def write_ride(out: Path, scenario: Scenario, run: Run) -> None:
+    """Everything a ride run folder holds besides its record."""
+    write_ride_record(out, scenario, run, write_ride_files(out, run))
 
 
 def run_grid(scenario: Scenario, results, run_name, progress, max_memory,

@@ -1,0 +1,95 @@
+"""``railride run`` with its helper process: the same files, and clean stops.
+
+The command line rates a ride and writes its files in a helper process
+forked before the solve (railride.scenarios.run.background); ``--in-process``
+does it all in one process after the solve, as railride did before. These
+run the real command (a subprocess), as a user does.
+"""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+pytestmark = [pytest.mark.exudyn,
+              pytest.mark.skipif(not hasattr(os, "fork"), reason="needs os.fork")]
+
+
+def _command(path, results, *options):
+    return [sys.executable, "-m", "railride", "run", str(path), "--results",
+            str(results), *options]
+
+
+def _processes_running(marker: str) -> list[int]:
+    """Processes whose command line names ``marker`` (a forked helper's does)."""
+    found = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                if marker in (entry / "cmdline").read_bytes().decode(errors="replace"):
+                    found.append(int(entry.name))
+            except OSError:  # gone meanwhile
+                pass
+    return found
+
+
+def _none_left(marker: str) -> bool:
+    deadline = time.monotonic() + 10
+    while _processes_running(marker) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    return not _processes_running(marker)
+
+
+def test_the_helper_writes_what_one_process_writes(small_scenario, tmp_path):
+    path = small_scenario(distance="600 m")
+    for run, options in (("helper", ()), ("one", ("--in-process",))):
+        subprocess.run(_command(path, tmp_path / "res", "--run", run, "--quiet",
+                                *options), check=True, capture_output=True)
+    a, b = (tmp_path / "res" / "t" / run for run in ("helper", "one"))
+    names = sorted(p.name for p in a.iterdir())
+    assert names == sorted(p.name for p in b.iterdir())
+    assert {"accelerations.png", "psd.png", "hysteresis.png", "comfort.png",
+            "modal.png", "timeseries.csv", "psd.csv"} <= set(names)
+    for name in names:
+        if name in ("metrics.json", "report.md"):
+            continue
+        assert (a / name).read_bytes() == (b / name).read_bytes(), name
+    metrics = [json.loads((f / "metrics.json").read_text()) for f in (a, b)]
+    for m in metrics:
+        assert 0 < m["simulation_time"] <= m["wall_time"]
+        for key in ("simulation_time", "wall_time"):
+            m.pop(key)
+        m["point"].pop("wall_time")
+    assert metrics[0] == metrics[1]
+    reports = [[line for line in (f / "report.md").read_text().splitlines()
+                if "simulation wall time" not in line] for f in (a, b)]
+    assert reports[0] == reports[1]
+
+
+@pytest.mark.parametrize("when", ["solving", "writing"])
+def test_ctrl_c_stops_the_command_and_its_helper(small_scenario, tmp_path, when):
+    path = small_scenario(distance="4 km", name=f"stop_{when}")
+    process = subprocess.Popen(_command(path, tmp_path / "res"),
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                               text=True, start_new_session=True)
+    deadline, line = time.monotonic() + 120, ""
+    while "simulating" not in line and time.monotonic() < deadline:
+        line = process.stderr.readline()
+    if when == "writing":  # the first figure is in the staging folder
+        staged = tmp_path / "res" / f"stop_{when}"
+        while not list(staged.glob(".*.partial/*.png")) and time.monotonic() < deadline:
+            time.sleep(0.01)
+    os.killpg(process.pid, signal.SIGINT)  # as a terminal's Ctrl-C does
+    out, err = process.communicate(timeout=60)
+    assert process.returncode == 130, err
+    assert err.strip().splitlines()[-1] == "railride: interrupted"
+    assert "Traceback" not in err
+    assert _none_left(str(path))  # the helper and its fork ended with it
+    # and nothing came back after the staging folder was removed
+    folder = tmp_path / "res" / f"stop_{when}"
+    assert not folder.exists() or not any(folder.iterdir()), list(folder.iterdir())

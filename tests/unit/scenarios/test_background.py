@@ -1,0 +1,159 @@
+"""The helper process beside a solve: where its work runs, and its faults."""
+
+import os
+import signal
+import time
+
+import pytest
+
+from railride.errors import InputError
+from railride.scenarios.run import background
+from railride.scenarios.run.background import Helper, split
+
+pytestmark = pytest.mark.skipif(not hasattr(os, "fork"), reason="needs os.fork")
+
+
+def _pid_and(value):
+    return os.getpid(), value
+
+
+def _job(prepared, payload):
+    return {"prepared": prepared, "payload": payload, "pid": os.getpid()}
+
+
+def _failing_job(prepared, payload):
+    raise payload
+
+
+def _sleep(seconds):
+    time.sleep(seconds)
+    return os.getpid()
+
+
+def _blas_threads():
+    import numpy  # noqa: F401  (its OpenBLAS)
+    from threadpoolctl import threadpool_info
+
+    return {info["num_threads"] for info in threadpool_info()}
+
+
+def test_without_allowed_everything_runs_here():
+    with Helper(_pid_and, "x") as helper:
+        assert not helper.forked
+        result = helper.finish(_job, 3)
+    assert result == {"prepared": (os.getpid(), "x"), "payload": 3, "pid": os.getpid()}
+
+
+def test_allowed_runs_prepare_and_job_in_one_other_process():
+    with background.allowed(), Helper(_pid_and, "x") as helper:
+        assert helper.forked
+        result = helper.finish(_job, [1, 2])
+    helper_pid, value = result["prepared"]
+    assert helper_pid != os.getpid() and result["pid"] == helper_pid
+    assert value == "x" and result["payload"] == [1, 2]
+    with pytest.raises(ChildProcessError):  # reaped: no zombie left
+        os.waitpid(helper_pid, os.WNOHANG)
+
+
+def test_allowed_false_and_nesting_restore():
+    with background.allowed():
+        with background.allowed(False), Helper(_pid_and, 1) as helper:
+            assert not helper.forked
+        with Helper(_pid_and, 1) as helper:
+            assert helper.forked
+            helper.finish(_job, None)
+    with Helper(_pid_and, 1) as helper:
+        assert not helper.forked
+
+
+def test_the_helpers_linear_algebra_is_on_one_thread():
+    with background.allowed(), Helper(_blas_threads) as helper:
+        assert helper.finish(_job, None)["prepared"] == {1}
+
+
+def test_a_railride_error_in_the_job_is_raised_here_as_it_was():
+    with background.allowed(), Helper(_pid_and, 1) as helper:
+        with pytest.raises(InputError, match="bad value; allowed: a good one"):
+            helper.finish(_failing_job, InputError("bad value; allowed: a good one"))
+
+
+def test_a_bug_in_the_job_keeps_the_helpers_traceback():
+    with background.allowed(), Helper(_pid_and, 1) as helper:
+        with pytest.raises(ZeroDivisionError) as caught:
+            helper.finish(_failing_job, ZeroDivisionError("x"))
+    note = "\n".join(caught.value.__notes__)
+    assert "in railride's helper process" in note and "_failing_job" in note
+
+
+def test_a_failing_prepare_is_raised_at_finish():
+    with background.allowed(), Helper(int, "not a number") as helper:
+        with pytest.raises(ValueError, match="invalid literal"):
+            helper.finish(_job, None)
+
+
+def test_a_helper_that_dies_is_replaced_by_this_process(capsys):
+    with background.allowed(), Helper(_sleep, 0.0) as helper:
+        os.kill(helper.pid, signal.SIGKILL)
+        result = helper.finish(_job, "p")
+    assert result["pid"] == os.getpid() and result["prepared"] == os.getpid()
+    assert "helper process ended unexpectedly" in capsys.readouterr().err
+
+
+def test_leaving_early_ends_the_helper_at_once():
+    start = time.perf_counter()
+    with pytest.raises(RuntimeError, match="the solve failed"):
+        with background.allowed(), Helper(_sleep, 60.0) as helper:
+            pid = helper.pid
+            raise RuntimeError("the solve failed")
+    assert time.perf_counter() - start < 30
+    with pytest.raises(ProcessLookupError):
+        os.kill(pid, 0)
+
+
+def _split_job(prepared, payload):
+    weights = payload
+    return split([(w, os.getpid) for w in weights]), os.getpid()
+
+
+def test_split_shares_the_tasks_with_a_fork_in_order():
+    with background.allowed(), Helper(_pid_and, 1) as helper:
+        pids, helper_pid = helper.finish(_split_job, [4.0, 1.0, 1.0, 1.0, 1.0])
+    assert len(pids) == 5 and os.getpid() not in pids
+    # the heaviest task in the helper, the next four in the fork
+    assert pids[0] == helper_pid and len(set(pids[1:])) == 1 and pids[1] != helper_pid
+
+
+def test_split_outside_a_helper_runs_in_order_here():
+    calls = []
+    assert split([(1.0, lambda: calls.append("a") or 1),
+                  (5.0, lambda: calls.append("b") or 2)]) == [1, 2]
+    assert calls == ["a", "b"]
+
+
+def _split_failing(prepared, payload):
+    def fail():
+        raise InputError("task two failed")
+
+    return split([(2.0, os.getpid), (1.0, fail), (1.0, os.getpid)])
+
+
+def test_split_raises_a_tasks_error_after_both_stopped():
+    with background.allowed(), Helper(_pid_and, 1) as helper:
+        with pytest.raises(InputError, match="task two failed"):
+            helper.finish(_split_failing, None)
+
+
+def _split_fork_dies(prepared, payload):
+    helper_pid = os.getpid()
+
+    def die_in_the_fork():
+        if os.getpid() != helper_pid:
+            os._exit(3)
+        return "done here"
+
+    return split([(2.0, lambda: "first"), (1.0, die_in_the_fork)])
+
+
+def test_split_redoes_the_tasks_of_a_fork_that_died():
+    with background.allowed(), Helper(_pid_and, 1) as helper:
+        assert helper.finish(_split_fork_dies, None) == ["first", "done here"]
