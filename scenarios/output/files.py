@@ -159,20 +159,27 @@ def writable(results: str | Path, error: OSError) -> InputError:
                       else f"{type(error).__name__}: {error}")
 
 
-def check_writable(results: str | Path | None) -> None:
+def check_writable(results: str | Path | None, scenario: Scenario | None = None,
+                   run: str | None = None) -> None:
     """Refuse, before any work, a results root that cannot be written.
 
     The root (or the nearest folder above it that exists) must be a folder
-    this process may write into.
+    this process may write into. With ``scenario`` and a ``run`` name, the
+    run folder must not exist yet (:func:`run_folder` would refuse it after
+    the work).
 
     Raises
     ------
     InputError
         For a root, or a folder above it, that is a file or a broken
         symbolic link, or a folder without write permission.
+    RunExistsError
+        For a run folder that exists already.
     """
     if results is None:
         return
+    if scenario is not None and run is not None:
+        _refuse_existing(Path(results) / scenario.name / run)
     folder = Path(results)
     while not folder.exists():
         if folder.is_symlink():
@@ -187,6 +194,13 @@ def check_writable(results: str | Path | None) -> None:
     if folder.exists() and not os.access(folder, os.W_OK | os.X_OK):
         raise InputError(f"cannot write results to {results}: {folder} is not "
                          "writable; choose another --results folder")
+
+
+def _refuse_existing(final: Path) -> None:
+    if final.exists():
+        raise RunExistsError(
+            f"run folder {final} exists already; choose another --run name"
+        )
 
 
 def timestamp_run_name() -> str:
@@ -267,10 +281,7 @@ def run_folder(scenario: Scenario, results: str | Path, run: str | None,
     check_run_name(run)
     run = run or timestamp_run_name()
     final = Path(results) / scenario.name / run
-    if final.exists():
-        raise RunExistsError(
-            f"run folder {final} exists already; choose another --run name"
-        )
+    _refuse_existing(final)
     created = [p for p in (Path(results), final.parent) if not p.exists()]
     staging = None
     try:

@@ -89,7 +89,7 @@ def run_carbody_study(scenario: Scenario, results: str | Path | None = None,
     """Run every carbody case over the grid; with ``results``, every output."""
     validate(scenario, max_memory, results)
     check_run_name(run_name)
-    check_writable(results)
+    check_writable(results, scenario, run_name)
     cases = carbody_cases(scenario)
     points = grid(scenario)
     bar = Progress(len(cases) * len(points), "carbody cases", progress)

@@ -234,7 +234,7 @@ def run_element_study(scenario: Scenario, results: str | Path | None = None,
     from .validation import validate
 
     check_run_name(run_name)
-    check_writable(results)
+    check_writable(results, scenario, run_name)
     validate(scenario, max_memory, results)
     result = compute_element_study(scenario, progress)
     if results is not None:

@@ -135,7 +135,7 @@ def run_fit_scenario(scenario: Scenario, results: str | Path | None = None,
     from .validation import validate
 
     check_run_name(run_name)
-    check_writable(results)
+    check_writable(results, scenario, run_name)
     validate(scenario, max_memory, results)
     result = run_fit(scenario, progress)
     if results is not None:

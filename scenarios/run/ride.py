@@ -128,7 +128,7 @@ def run_ride(scenario: Scenario, results: str | Path | None = None,
     """
     validate(scenario, max_memory, results)
     check_run_name(run_name)
-    check_writable(results)
+    check_writable(results, scenario, run_name)
     point = grid(scenario)[0]
     with Helper(_prepare, scenario, point) as helper:
         bar = Progress(100, f"simulating {point.key}", progress)
@@ -200,7 +200,7 @@ def run_grid(scenario: Scenario, results, run_name, progress, max_memory,
     """
     validate(scenario, max_memory, results)
     check_run_name(run_name)
-    check_writable(results)
+    check_writable(results, scenario, run_name)
     points = grid(scenario)
     bar = Progress(len(points), what, progress)
     runs = []

@@ -93,3 +93,4 @@ def test_ctrl_c_stops_the_command_and_its_helper(small_scenario, tmp_path, when)
     # and nothing came back after the staging folder was removed
     folder = tmp_path / "res" / f"stop_{when}"
     assert not folder.exists() or not any(folder.iterdir()), list(folder.iterdir())
+

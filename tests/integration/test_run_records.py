@@ -267,3 +267,20 @@ def test_an_exudyn_rig_amplitude_below_a_micrometre_is_one_line(capsys):
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1, err
     assert "amplitude=1e-200 m is out of range; allowed: amplitude >= 1e-06 m" in err
+
+
+def test_an_existing_run_folder_is_refused_before_the_solve(small_scenario, tmp_path,
+                                                            monkeypatch, capsys):
+    from railride.scenarios.run import collection
+
+    path = small_scenario(distance="600 m")
+    (tmp_path / "res" / "t" / "r").mkdir(parents=True)
+
+    def no_solve(*args, **kwargs):
+        raise AssertionError("solved a run whose folder exists already")
+
+    monkeypatch.setattr(collection, "simulate_run", no_solve)
+    monkeypatch.setattr("railride.scenarios.run.points.simulate_run", no_solve)
+    assert main(["run", str(path), "--results", str(tmp_path / "res"), "--run", "r",
+                 "--quiet"]) == 2
+    assert "exists already; choose another --run name" in capsys.readouterr().err
