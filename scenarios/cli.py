@@ -558,11 +558,11 @@ def main(argv: list[str] | None = None) -> int:
     """
     import signal
 
+    from .run import background
+
     command = argv is None and threading.current_thread() is threading.main_thread()
     if command:  # the process's command; a caller of main() keeps its own Ctrl-C
         signal.signal(signal.SIGINT, _sigint)
-    from .run import background
-
     try:
         with background.allowed(command):  # a helper process beside a solve
             code = _main(argv)

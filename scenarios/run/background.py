@@ -47,7 +47,7 @@ if TYPE_CHECKING:
 
 __all__ = ["Helper", "allowed", "split", "in_helper"]
 
-_state = {"allowed": False, "helper": False}
+_state = {"allowed": False, "helper": False, "parent": 0, "conn": None}
 
 
 @contextlib.contextmanager
@@ -71,11 +71,14 @@ def in_helper() -> bool:
     return _state["helper"]
 
 
+_NOTE = "in railride's helper process:\n"
+
+
 def _transportable(error: BaseException) -> BaseException:
     """``error`` as it can cross a pipe, with its traceback where it helps."""
-    if not isinstance(error, RailrideError):  # a bug: keep where it happened
-        error.add_note("in railride's helper process:\n" + "".join(
-            traceback.format_exception(error)).rstrip())
+    if not isinstance(error, RailrideError) and not any(
+            note.startswith(_NOTE) for note in getattr(error, "__notes__", ())):
+        error.add_note(_NOTE + "".join(traceback.format_exception(error)).rstrip())
     try:
         pickle.loads(pickle.dumps(error))
         return error
@@ -83,20 +86,39 @@ def _transportable(error: BaseException) -> BaseException:
         return RuntimeError("".join(traceback.format_exception(error)).rstrip())
 
 
-def _exit_quietly(conn: Connection, message) -> None:
+def _reply(conn: Connection, status: str, value) -> None:
+    """Send (status, value) to the caller; a value that cannot go, as an error."""
     try:
-        conn.send(message)
-    except Exception:  # the caller is gone: nobody to tell
+        conn.send((status, value))
+    except OSError:  # the caller is gone: nobody to tell
         pass
-    finally:
-        os._exit(0)
+    except Exception as error:  # it cannot be pickled (nothing was written)
+        with contextlib.suppress(OSError):
+            conn.send(("error", RuntimeError(
+                f"railride's helper process could not send back {type(value)}: "
+                f"{error}")))
 
 
-def _fork(group: bool = False) -> tuple[int, Connection]:
-    """Fork; in the child, start as a helper. Returns (pid, this end).
+def _caller_gone() -> bool:
+    """Whether the process that forked this one has ended (it was re-parented)."""
+    return _state["helper"] and os.getppid() != _state["parent"]
 
-    With ``group``, the child leads a process group of its own (set on both
-    sides of the fork, so that it is in place whichever runs first).
+
+def _fork(child: Callable[[Connection], None],
+          group: bool = False) -> tuple[int, Connection]:
+    """Fork a process that runs ``child(its end of a pipe)`` and exits.
+
+    The child never returns into the caller's code, whatever it raises; it
+    ignores Ctrl-C (SIGINT is blocked across the fork, so no Ctrl-C lands
+    between the fork and that), holds no pipe to anyone but its parent, and
+    does its linear algebra on one thread (:func:`_one_thread`). With
+    ``group``, it leads a process group of its own, set on both sides of the
+    fork so that it is in place whichever runs first.
+
+    Returns
+    -------
+    tuple
+        (the child's pid, this end of the pipe).
     """
     from multiprocessing.connection import Pipe
 
@@ -104,16 +126,35 @@ def _fork(group: bool = False) -> tuple[int, Connection]:
         with contextlib.suppress(Exception):
             stream.flush()
     mine, theirs = Pipe()
-    pid = os.fork()
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        pid = os.fork()
+    except BaseException:
+        signal.pthread_sigmask(signal.SIG_SETMASK, mask)
+        mine.close()
+        theirs.close()
+        raise
+    if pid == 0:
+        code = 1
+        try:
+            signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the caller's
+            signal.pthread_sigmask(signal.SIG_SETMASK, mask)
+            if group:
+                with contextlib.suppress(OSError):
+                    os.setpgid(0, 0)
+            mine.close()
+            if _state["conn"] is not None:  # a helper's pipe to its caller
+                _state["conn"].close()
+            _state.update(helper=True, parent=os.getppid(), conn=theirs)
+            _one_thread()
+            child(theirs)
+            code = 0
+        finally:
+            os._exit(code)
+    signal.pthread_sigmask(signal.SIG_SETMASK, mask)
     if group:
         with contextlib.suppress(OSError):  # the child may have set it already
-            os.setpgid(pid if pid else 0, 0)
-    if pid == 0:
-        mine.close()
-        _state["helper"] = True
-        signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the caller's
-        _one_thread()
-        return 0, theirs
+            os.setpgid(pid, pid)
     theirs.close()
     return pid, mine
 
@@ -133,16 +174,18 @@ def _one_thread() -> None:
     threadpool_limits(1)
 
 
-def _end(pid: int, group: bool) -> int:
-    """Kill a forked process (its whole group with ``group``); its exit status."""
+def _end(pid: int, group: bool) -> str:
+    """Kill a forked process (its whole group with ``group``); how it ended."""
     with contextlib.suppress(ProcessLookupError, PermissionError):
         if group:
             os.killpg(pid, signal.SIGKILL)
     with contextlib.suppress(ProcessLookupError, PermissionError):
         os.kill(pid, signal.SIGKILL)
-    with contextlib.suppress(ChildProcessError):
-        return os.waitpid(pid, 0)[1]
-    return 0
+    try:
+        code = os.waitstatus_to_exitcode(os.waitpid(pid, 0)[1])
+    except ChildProcessError:
+        return "reaped already"
+    return f"killed by signal {-code}" if code < 0 else f"exit code {code}"
 
 
 class Helper:
@@ -158,7 +201,6 @@ class Helper:
     ----------
     prepare : callable
         Run at once in the helper; its result is the job's first argument.
-        Module-level, as everything sent to the helper must be picklable.
     *args
         Its arguments (they are in the helper's memory by the fork).
     """
@@ -169,13 +211,7 @@ class Helper:
 
     def __enter__(self) -> Helper:
         if _state["allowed"] and not _state["helper"]:
-            pid, conn = _fork(group=True)
-            if pid == 0:
-                try:
-                    self._serve(conn)
-                finally:
-                    os._exit(1)  # never back into the caller's code
-            self.pid, self._conn = pid, conn
+            self.pid, self._conn = _fork(self._serve, group=True)
         return self
 
     def __exit__(self, *exc) -> None:
@@ -189,22 +225,29 @@ class Helper:
     def _serve(self, conn: Connection) -> None:
         try:
             prepared, failure = self.prepare(*self.args), None
-        except BaseException as error:
+        except BaseException as error:  # raised when the job comes
             prepared, failure = None, error
         try:
             message = conn.recv()
-            if message is None:
-                os._exit(0)
+        except (EOFError, OSError):  # the caller is gone
+            return
+        if message is None:
+            return
+        try:
             if failure is not None:
                 raise failure
             job, payload = message
-            reply = ("ok", job(prepared, payload))
+            _reply(conn, "ok", job(prepared, payload))
         except BaseException as error:
-            reply = ("error", _transportable(error))
-        _exit_quietly(conn, reply)
+            _reply(conn, "error", _transportable(error))
 
     def finish(self, job: Callable, payload):
         """Run ``job(prepared, payload)`` in the helper; return its result.
+
+        ``job`` and ``payload`` are pickled to the helper (module-level
+        functions, plain data); a payload that cannot be, or a helper that
+        has died, is reported on stderr in one line and the job is done in
+        this process instead.
 
         Raises
         ------
@@ -215,11 +258,19 @@ class Helper:
         if not self.forked:
             return job(self.prepare(*self.args), payload)
         try:
-            self._conn.send((job, payload))
+            try:
+                self._conn.send((job, payload))
+            except OSError:  # the helper died before the job was sent
+                raise EOFError from None
+            except Exception as error:  # cannot be pickled: nothing was sent
+                self.close()
+                print(f"railride: the run could not be handed to the helper process "
+                      f"({error}); finishing in this process", file=sys.stderr)
+                return job(self.prepare(*self.args), payload)
             status, value = self._conn.recv()
         except (EOFError, OSError):  # the helper died
-            code = self.close()
-            print(f"railride: the helper process ended unexpectedly (status {code}); "
+            ended = self.close()
+            print(f"railride: the helper process ended unexpectedly ({ended}); "
                   "finishing in this process", file=sys.stderr)
             return job(self.prepare(*self.args), payload)
         except BaseException:  # Ctrl-C while waiting: end it before anything else
@@ -230,10 +281,10 @@ class Helper:
             raise value
         return value
 
-    def close(self) -> int:
-        """End the helper and its forks (if still running); its exit status."""
+    def close(self) -> str:
+        """End the helper and its fork (if still running); how it ended."""
         if not self.forked:
-            return 0
+            return ""
         pid, self.pid = self.pid, 0
         self._conn.close()
         return _end(pid, group=True)
@@ -257,7 +308,8 @@ def split(tasks: Sequence[tuple[float, Callable[[], object]]]) -> list:
     ------
     Exception
         The first failure (in the order of ``tasks``), after both processes
-        have stopped.
+        have stopped. A fork that dies has its tasks done again here; a
+        helper whose caller has ended stops between two tasks.
     """
     if not (_state["helper"] and len(tasks) > 1):
         return [task() for _, task in tasks]
@@ -266,29 +318,34 @@ def split(tasks: Sequence[tuple[float, Callable[[], object]]]) -> list:
         side = 0 if loads[0] <= loads[1] else 1
         (mine if side == 0 else theirs).append(index)
         loads[side] += tasks[index][0]
-    pid, conn = _fork()
-    if pid == 0:
-        outcome = {}
-        for index in theirs:
-            try:
-                outcome[index] = ("ok", tasks[index][1]())
-            except BaseException as error:
-                outcome[index] = ("error", _transportable(error))
-                break
-        _exit_quietly(conn, outcome)
     outcome = {}
-    try:
-        for index in mine:
+
+    def run(indices, caught=Exception) -> None:
+        for index in indices:
+            if _caller_gone():  # nobody will read what it writes
+                os._exit(0)
             try:
                 outcome[index] = ("ok", tasks[index][1]())
-            except Exception as error:
+            except caught as error:
                 outcome[index] = ("error", error)
-                break
+                return
+
+    def fork_side(conn: Connection) -> None:
+        run(theirs, BaseException)
+        _reply(conn, "ok", {i: (status, _transportable(value) if status == "error"
+                                else value) for i, (status, value) in outcome.items()})
+
+    pid, conn = _fork(fork_side)
+    try:
+        run(mine)
         try:
-            outcome.update(conn.recv())
+            status, value = conn.recv()
         except (EOFError, OSError):  # the fork died: its tasks again, here
-            for index in theirs:
-                outcome[index] = ("ok", tasks[index][1]())
+            run(theirs)
+        else:
+            if status == "error":  # its results could not be sent back
+                raise value
+            outcome.update(value)
     finally:
         conn.close()
         _end(pid, group=False)

@@ -45,14 +45,28 @@ def _none_left(marker: str) -> bool:
     return not _processes_running(marker)
 
 
-def test_the_helper_writes_what_one_process_writes(small_scenario, tmp_path):
+#: A carbody from a modes file (a coach that holds tabulated shapes) and the
+#: default one.
+MODES_FILE = Path(__file__).parents[2] / "scenarios" / "data" / \
+    "carbody_modes_example.csv"
+
+
+@pytest.mark.parametrize("extra", [
+    "", f'[vehicle]\ncarbody_modes_file = "{MODES_FILE}"\n[run]\n'],
+    ids=["beam", "modes-file"])
+def test_the_helper_writes_what_one_process_writes(small_scenario, tmp_path, extra):
     path = small_scenario(distance="600 m")
+    if extra:  # the [run] table stays last: its keys follow
+        text = path.read_text().replace("[run]\n", extra)
+        path.write_text(text)
     for run, options in (("helper", ()), ("one", ("--in-process",))):
-        subprocess.run(_command(path, tmp_path / "res", "--run", run, "--quiet",
-                                *options), check=True, capture_output=True)
+        done = subprocess.run(_command(path, tmp_path / "res", "--run", run,
+                                       "--quiet", *options), capture_output=True,
+                              text=True)
+        assert done.returncode == 0 and not done.stderr, done.stderr
     a, b = (tmp_path / "res" / "t" / run for run in ("helper", "one"))
-    names = sorted(p.name for p in a.iterdir())
-    assert names == sorted(p.name for p in b.iterdir())
+    names = sorted(str(p.relative_to(a)) for p in a.rglob("*") if p.is_file())
+    assert names == sorted(str(p.relative_to(b)) for p in b.rglob("*") if p.is_file())
     assert {"accelerations.png", "psd.png", "hysteresis.png", "comfort.png",
             "modal.png", "timeseries.csv", "psd.csv"} <= set(names)
     for name in names:

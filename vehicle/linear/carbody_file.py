@@ -347,6 +347,22 @@ def check_carbody_data(data: dict) -> None:
                              "given twice; allowed: each mode once")
 
 
+class _TabulatedShapes:
+    """A tabulated carbody's shapes: at each position, its nearest point's.
+
+    A class, not a closure, so that a coach holding the carbody pickles (the
+    command line hands a run to a helper process).
+    """
+
+    def __init__(self, positions: np.ndarray, table: np.ndarray) -> None:
+        self.positions, self.table = positions, table
+
+    def __call__(self, x) -> np.ndarray:
+        x = np.asarray(x)
+        return self.table[np.argmin(np.abs(self.positions[None, :] - x[:, None]),
+                                    axis=1)]
+
+
 def carbody_from_data(data: dict) -> Carbody:
     """A tabulated :class:`~.carbody.Carbody` from plain data.
 
@@ -365,12 +381,9 @@ def carbody_from_data(data: dict) -> Carbody:
                               float(m["damping_ratio"]), float(m["modal_mass"]))
                   for m in data["modes"])
 
-    def shape(x):
-        index = np.argmin(np.abs(positions[None, :] - np.asarray(x)[:, None]), axis=1)
-        return table[index]
-
     return Carbody(float(data["mass"]), float(data["pitch_inertia"]), modes,
-                   str(data["source"]), points, shape, tabulated=True,
+                   str(data["source"]), points, _TabulatedShapes(positions, table),
+                   tabulated=True,
                    static_moment=float(data.get("static_moment", 0.0)))
 
 

@@ -157,3 +157,103 @@ def _split_fork_dies(prepared, payload):
 def test_split_redoes_the_tasks_of_a_fork_that_died():
     with background.allowed(), Helper(_pid_and, 1) as helper:
         assert helper.finish(_split_fork_dies, None) == ["first", "done here"]
+
+
+def test_a_payload_that_cannot_be_pickled_is_finished_here(capsys):
+    with background.allowed(), Helper(_pid_and, 1) as helper:
+        result = helper.finish(_job, lambda: None)  # a lambda does not pickle
+    assert result["pid"] == os.getpid()
+    assert "could not be handed to the helper process" in capsys.readouterr().err
+
+
+def _fail_in(which):
+    """_one_thread that fails in the helper ('helper') or in its fork ('fork')."""
+    caller = os.getpid()
+
+    def one_thread():
+        in_helper = os.getppid() == caller
+        if (which == "helper") == in_helper:
+            raise RuntimeError(f"set-up failed in the {which}")
+
+    return one_thread
+
+
+def test_a_helper_whose_set_up_fails_never_runs_the_callers_code(monkeypatch, capsys):
+    monkeypatch.setattr(background, "_one_thread", _fail_in("helper"))
+    with background.allowed(), Helper(_pid_and, 1) as helper:
+        result = helper.finish(_job, "p")
+    # had the child returned into this test, it would have finished it twice
+    assert result["pid"] == os.getpid()
+    assert "ended unexpectedly (exit code 1)" in capsys.readouterr().err
+
+
+def test_a_split_fork_whose_set_up_fails_has_its_tasks_done_in_the_helper(
+        monkeypatch):
+    monkeypatch.setattr(background, "_one_thread", _fail_in("fork"))
+    with background.allowed(), Helper(_pid_and, 1) as helper:
+        pids, helper_pid = helper.finish(_split_job, [2.0, 1.0, 1.0])
+    assert pids == [helper_pid] * 3
+
+
+def _split_bug(prepared, payload):
+    def fail():
+        raise KeyError("in the fork")
+
+    return split([(2.0, os.getpid), (1.0, fail)])  # the light one goes to the fork
+
+
+def test_a_bugs_note_is_added_once_across_the_fork():
+    with background.allowed(), Helper(_pid_and, 1) as helper:
+        with pytest.raises(KeyError, match="in the fork") as caught:
+            helper.finish(_split_bug, None)
+    notes = caught.value.__notes__
+    assert len(notes) == 1 and "in railride's helper process" in notes[0]
+
+
+def _tasks_after_the_caller_died(prepared, payload):
+    log, count = payload
+
+    def task(k):
+        def write():
+            time.sleep(0.2)
+            with open(log, "a") as handle:
+                handle.write(f"{k}\n")
+        return write
+
+    return split([(1.0, task(k)) for k in range(count)])
+
+
+def test_a_helper_stops_between_tasks_once_its_caller_has_ended(tmp_path):
+    log = tmp_path / "tasks.log"
+    code = f"""
+import os, sys
+sys.path.insert(0, {str(os.path.dirname(__file__))!r})
+from railride.scenarios.run import background
+from test_background import _pid_and, _tasks_after_the_caller_died
+with background.allowed():
+    helper = background.Helper(_pid_and, 1).__enter__()
+    helper._conn.send((_tasks_after_the_caller_died, ({str(log)!r}, 20)))
+    print(helper.pid, flush=True)
+    import time; time.sleep(0.5)
+    os._exit(0)  # the caller ends without a word to its helper
+"""
+    import subprocess
+    import sys
+
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=60)
+    helper_pid = int(done.stdout.split()[0])
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline:
+        try:
+            os.kill(helper_pid, 0)
+        except ProcessLookupError:
+            break
+        time.sleep(0.05)
+    else:
+        pytest.fail("the helper outlived its caller by 10 s")
+    time.sleep(0.5)  # its fork stops after its own task
+    written = log.read_text().split()
+    assert 0 < len(written) < 20
+    time.sleep(0.5)
+    assert log.read_text().split() == written  # nothing writes any more
