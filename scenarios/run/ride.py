@@ -16,7 +16,7 @@ from ..config.build import coach_parameters, secondary_variant
 from ..config.loader import Scenario
 from ..output.files import check_run_name, check_writable, run_folder, write_json
 from ..output.progress import Progress
-from .background import Helper, split
+from .background import Helper, in_helper, split
 from .collection import Run, RunCollection
 from .points import RunPoint, grid, run_point, simulate_point
 from .validation import validate
@@ -94,7 +94,8 @@ def _prepare(scenario: Scenario, point: RunPoint) -> tuple[object, str]:
     """
     import scipy.signal  # noqa: F401  (the rating's filters and spectra)
 
-    from ..output import figures  # noqa: F401  (matplotlib)
+    if in_helper():  # in this process, matplotlib only if figures are drawn
+        from ..output import figures  # noqa: F401
 
     return _spectrum(scenario, point)
 
@@ -183,11 +184,6 @@ def write_ride_record(out: Path, scenario: Scenario, run: Run,
         "wall_time": run.wall_time, "simulation_time": run.simulation_time,
         "units": METRIC_UNITS, "figures": figures})
     ride_report(out, scenario, run, figures)
-
-
-def write_ride(out: Path, scenario: Scenario, run: Run) -> None:
-    """Everything a ride run folder holds besides its record."""
-    write_ride_record(out, scenario, run, write_ride_files(out, run))
 
 
 def run_grid(scenario: Scenario, results, run_name, progress, max_memory,
