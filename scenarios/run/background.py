@@ -45,7 +45,7 @@ from ...errors import RailrideError
 if TYPE_CHECKING:
     from multiprocessing.connection import Connection
 
-__all__ = ["Helper", "allowed", "split", "in_helper"]
+__all__ = ["Helper", "allowed", "split", "forks", "in_helper"]
 
 _state = {"allowed": False, "helper": False, "parent": 0, "conn": None}
 
@@ -64,6 +64,11 @@ def allowed(allow: bool = True):
         yield
     finally:
         _state["allowed"] = before
+
+
+def forks() -> bool:
+    """Whether a :class:`Helper` entered here and now would fork."""
+    return _state["allowed"] and not _state["helper"]
 
 
 def in_helper() -> bool:
@@ -210,7 +215,7 @@ class Helper:
         self.pid, self._conn = 0, None
 
     def __enter__(self) -> Helper:
-        if _state["allowed"] and not _state["helper"]:
+        if forks():
             self.pid, self._conn = _fork(self._serve, group=True)
         return self
 

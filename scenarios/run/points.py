@@ -125,7 +125,7 @@ def grid(scenario: Scenario) -> list[RunPoint]:
 
 def check_point(values: Mapping, point: RunPoint, base_dir=None,
                 max_memory: int = DEFAULT_MAX_MEMORY, results=None,
-                writes_series: bool = True) -> None:
+                writes_series: bool = True, helper: bool = False) -> None:
     """Every check a run of this point makes before it simulates.
 
     ``railride validate`` and a sweep run it for every point; the run itself
@@ -146,6 +146,8 @@ def check_point(values: Mapping, point: RunPoint, base_dir=None,
         Results root, to check the free disk space for the output.
     writes_series : bool
         The run writes its time series (ride and comparison kinds).
+    helper : bool
+        A helper process beside the solve rates it and writes its files.
 
     Raises
     ------
@@ -179,7 +181,8 @@ def check_point(values: Mapping, point: RunPoint, base_dir=None,
     samples = check_track(values["track"], point.spectrum, point.seed,
                           plan.distance + PROFILE_MARGIN, base_dir, max_memory)
     check_resources(estimate_run(plan.duration, plan.time_step, plan.output_step,
-                                 writes_series, samples), max_memory, results)
+                                 writes_series, samples, helper), max_memory,
+                    results)
 
 
 def run_point(values: Mapping, point: RunPoint, base_dir=None, progress=None) -> Run:

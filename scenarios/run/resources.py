@@ -63,9 +63,17 @@ class ResourceEstimate:
     output: int
 
 
+#: What the command line's helper process beside a ride's solve adds
+#: (:mod:`.background`): its own imports, and the response it is sent
+#: (measured, proportional set size of both processes: +123 MB at 8 km and
+#: +167 MB at 30 km of the main job, 45 000 and 169 000 output samples).
+_HELPER_BASE = 100 * 2**20
+_HELPER_PER_SAMPLE = 360
+
+
 def estimate_run(duration: float, time_step: float, output_step: float,
                  writes_series: bool = True,
-                 profile_samples: float = 0) -> ResourceEstimate:
+                 profile_samples: float = 0, helper: bool = False) -> ResourceEstimate:
     """Estimate a coach run's memory and output.
 
     Parameters
@@ -79,11 +87,14 @@ def estimate_run(duration: float, time_step: float, output_step: float,
     profile_samples : float
         Samples of the track profile the run makes (a measured file: its
         lines) [-].
+    helper : bool
+        A helper process rates the run and writes its files beside it.
     """
     samples = duration / output_step
     steps = duration / time_step
     memory = (_BASE + _PER_SAMPLE * samples + _PER_STEP * steps
-              + _PER_PROFILE_SAMPLE * profile_samples)
+              + _PER_PROFILE_SAMPLE * profile_samples
+              + (_HELPER_BASE + _HELPER_PER_SAMPLE * samples if helper else 0))
     return ResourceEstimate(int(memory),
                             int(_OUTPUT_PER_SAMPLE * samples if writes_series else 0))
 

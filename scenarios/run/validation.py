@@ -11,6 +11,7 @@ from __future__ import annotations
 from ...errors import InputError
 from ..config.kinds import KINDS
 from ..config.loader import Scenario
+from . import background
 from .resources import DEFAULT_MAX_MEMORY
 
 __all__ = ["validate", "check_grid", "check_study", "check_fit"]
@@ -62,7 +63,8 @@ def check_grid(scenario: Scenario, max_memory: int = DEFAULT_MAX_MEMORY,
         try:
             check_point(scenario.values, point, scenario.base_dir, max_memory,
                         results, writes_series=scenario.kind not in ("sweep",
-                                                                     "test-zone"))
+                                                                     "test-zone"),
+                        helper=scenario.kind == "ride" and background.forks())
         except InputError as error:
             problems.append(f"{point.key}: {error}")
     if problems:

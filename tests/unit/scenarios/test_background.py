@@ -257,3 +257,18 @@ with background.allowed():
     assert 0 < len(written) < 20
     time.sleep(0.5)
     assert log.read_text().split() == written  # nothing writes any more
+
+
+def test_a_rides_memory_estimate_counts_the_helper_where_it_forks(small_scenario):
+    from railride.scenarios.config.loader import load_scenario
+    from railride.scenarios.run import resources
+    from railride.scenarios.run.validation import validate
+
+    scenario = load_scenario(small_scenario(distance="600 m"))
+    alone = resources.estimate_run(13.5, 4e-3, 4e-3, True, 0).memory
+    beside = resources.estimate_run(13.5, 4e-3, 4e-3, True, 0, helper=True).memory
+    assert beside - alone == pytest.approx(100 * 2**20 + 360 * 13.5 / 4e-3)
+    limit = alone + (beside - alone) // 2  # the profile's samples add well below
+    validate(scenario, max_memory=limit)
+    with background.allowed(), pytest.raises(InputError, match="of memory, above"):
+        validate(scenario, max_memory=limit)
