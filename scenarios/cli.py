@@ -298,8 +298,14 @@ def _shipped() -> list[Path]:
 
 
 def _resolve_file(name: str) -> Path:
+    """A scenario file by path, else a shipped scenario by name.
+
+    A folder is never a scenario: ``railride run ride_quality --results .``
+    makes a folder ``ride_quality`` here, and the next run of that name is
+    still the shipped scenario's.
+    """
     path = Path(name)
-    if path.exists():
+    if path.exists() and not path.is_dir():
         return path
     for shipped in _shipped():
         if shipped.name == name or shipped.stem == name:

@@ -16,7 +16,7 @@ from ..config.build import coach_parameters, secondary_variant
 from ..config.loader import Scenario
 from ..output.files import check_run_name, check_writable, run_folder, write_json
 from ..output.progress import Progress
-from .background import Helper, in_helper, split
+from .background import Helper, forks, in_helper, split
 from .collection import Run, RunCollection
 from .points import RunPoint, grid, run_point, simulate_point
 from .validation import validate
@@ -131,6 +131,8 @@ def run_ride(scenario: Scenario, results: str | Path | None = None,
     check_run_name(run_name)
     check_writable(results, scenario, run_name)
     point = grid(scenario)[0]
+    if forks():  # once for both processes: the helper's scipy.signal imports
+        import scipy.interpolate  # noqa: F401  it too (rail spline; 0.4 s)
     with Helper(_prepare, scenario, point) as helper:
         bar = Progress(100, f"simulating {point.key}", progress)
         run, rating = simulate_point(scenario.values, point, scenario.base_dir,

@@ -74,6 +74,18 @@ def test_list_and_validate(capsys):
     assert code == 0 and "valid scenario 'dumitriu2016_element'" in out
 
 
+def test_a_folder_of_a_shipped_scenarios_name_is_not_the_scenario(capsys, tmp_path,
+                                                                  monkeypatch):
+    # `railride run NAME --results .` makes a folder NAME in the working
+    # folder; the next command naming NAME still means the shipped file.
+    (tmp_path / "dumitriu2016_element").mkdir()
+    monkeypatch.chdir(tmp_path)
+    code, out, _ = run(capsys, "validate", "dumitriu2016_element")
+    assert code == 0 and "valid scenario 'dumitriu2016_element'" in out
+    code, _, err = run(capsys, "validate", str(tmp_path))  # no shipped name
+    assert code == 2 and "not a regular file" in err
+
+
 @pytest.mark.parametrize(("error", "status"), [
     (railride_errors.InputError("bad value; allowed: good"), 2),
     (railride_errors.SimulationError("the solver failed; try a smaller step"), 2),
