@@ -558,7 +558,9 @@ def main(argv: list[str] | None = None) -> int:
     int
         0 on success; 2 for an error in the input (or a run the solver
         cannot do as asked), printed in one line; 130 after Ctrl-C or an
-        interrupted sweep; 1 for a sweep with failed points or a lost sweep
+        interrupted sweep; 143 after SIGTERM, which stops the command as
+        Ctrl-C pressed twice does (:func:`railride.interrupts.terminate`);
+        1 for a sweep with failed points or a lost sweep
         worker. Any other exception propagates with its traceback (a bug,
         not a user error).
     """
@@ -569,6 +571,7 @@ def main(argv: list[str] | None = None) -> int:
     command = argv is None and threading.current_thread() is threading.main_thread()
     if command:  # the process's command; a caller of main() keeps its own Ctrl-C
         signal.signal(signal.SIGINT, _sigint)
+        signal.signal(signal.SIGTERM, interrupts.terminate)
     try:
         with background.allowed(command):  # a helper process beside a solve
             code = _main(argv)
@@ -576,6 +579,9 @@ def main(argv: list[str] | None = None) -> int:
         code = 130
     if command:  # Python resets its handlers as it finalizes: a Ctrl-C then
         signal.signal(signal.SIGINT, signal.SIG_IGN)  # would kill it (-2)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    if code == 130 and interrupts.terminated():
+        code = 128 + signal.SIGTERM  # 143, as a shell reports a TERM
     return code
 
 
@@ -598,7 +604,8 @@ def _main(argv: list[str] | None) -> int:
         print(_one_line("railride: ", error), file=sys.stderr)
         return 130
     except KeyboardInterrupt:
-        print("railride: interrupted", file=sys.stderr)
+        print("railride: terminated (SIGTERM)" if interrupts.terminated()
+              else "railride: interrupted", file=sys.stderr)
         return 130
     except BrokenPipeError:  # the reader went away (``railride list | head``)
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())

@@ -114,11 +114,12 @@ def _fork(child: Callable[[Connection], None],
     """Fork a process that runs ``child(its end of a pipe)`` and exits.
 
     The child never returns into the caller's code, whatever it raises; it
-    ignores Ctrl-C (SIGINT is blocked across the fork, so no Ctrl-C lands
-    between the fork and that), holds no pipe to anyone but its parent, and
-    does its linear algebra on one thread (:func:`_one_thread`). With
-    ``group``, it leads a process group of its own, set on both sides of the
-    fork so that it is in place whichever runs first.
+    ignores Ctrl-C and dies of SIGTERM (both are blocked across the fork,
+    so neither lands in the caller's handlers between the fork and that),
+    holds no pipe to anyone but its parent, and does its linear algebra on
+    one thread (:func:`_one_thread`). With ``group``, it leads a process
+    group of its own, set on both sides of the fork so that it is in place
+    whichever runs first.
 
     Returns
     -------
@@ -131,7 +132,7 @@ def _fork(child: Callable[[Connection], None],
         with contextlib.suppress(Exception):
             stream.flush()
     mine, theirs = Pipe()
-    mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
     try:
         pid = os.fork()
     except BaseException:
@@ -143,6 +144,7 @@ def _fork(child: Callable[[Connection], None],
         code = 1
         try:
             signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the caller's
+            signal.signal(signal.SIGTERM, signal.SIG_DFL)  # a TERM ends it at once
             signal.pthread_sigmask(signal.SIG_SETMASK, mask)
             if group:
                 with contextlib.suppress(OSError):

@@ -26,7 +26,7 @@ import threading
 from contextlib import contextmanager
 
 __all__ = ["solving", "graceful", "shielded", "stop_now", "stop_requested",
-           "pressed"]
+           "pressed", "terminate", "terminated"]
 
 
 class _State:
@@ -36,6 +36,7 @@ class _State:
     shielded = 0  # clean-up sections in progress
     graceful = False
     previous = None
+    terminated = False  # SIGTERM arrived (:func:`terminate`)
 
 
 _state = _State()
@@ -121,6 +122,27 @@ def solving():
             _state.solving -= 1
         if stop_now() and _state.count > before:
             raise KeyboardInterrupt
+
+
+def terminate(signum, frame):
+    """SIGTERM's handler in the ``railride`` command: stop at once, cleanly.
+
+    A batch system's time limit, ``kill`` or a container's stop sends
+    SIGTERM; Python's default ends the process on the spot, with a run's
+    staging folder left behind. Here it counts as Ctrl-C pressed twice: a
+    solve stops at the end of its step, a sweep records its finished points
+    and terminates its workers, and every clean-up runs.
+    """
+    _state.terminated = True
+    _state.count = max(_state.count, 1) + 1
+    if _state.shielded or _state.solving:
+        return  # the clean-up finishes; the solver stops at the end of the step
+    raise KeyboardInterrupt
+
+
+def terminated() -> bool:
+    """SIGTERM has stopped this process (:func:`terminate`)."""
+    return _state.terminated
 
 
 def stop_requested() -> bool:

@@ -85,8 +85,12 @@ def test_the_helper_writes_what_one_process_writes(small_scenario, tmp_path, ext
     assert reports[0] == reports[1]
 
 
+@pytest.mark.parametrize(("stop", "status", "last"), [
+    ("ctrl-c", 130, "railride: interrupted"),
+    ("sigterm", 143, "railride: terminated (SIGTERM)")])
 @pytest.mark.parametrize("when", ["solving", "writing"])
-def test_ctrl_c_stops_the_command_and_its_helper(small_scenario, tmp_path, when):
+def test_ctrl_c_stops_the_command_and_its_helper(small_scenario, tmp_path, when,
+                                                 stop, status, last):
     path = small_scenario(distance="4 km", name=f"stop_{when}")
     process = subprocess.Popen(_command(path, tmp_path / "res"),
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE,
@@ -98,10 +102,13 @@ def test_ctrl_c_stops_the_command_and_its_helper(small_scenario, tmp_path, when)
         staged = tmp_path / "res" / f"stop_{when}"
         while not list(staged.glob(".*.partial/*.png")) and time.monotonic() < deadline:
             time.sleep(0.01)
-    os.killpg(process.pid, signal.SIGINT)  # as a terminal's Ctrl-C does
+    if stop == "ctrl-c":
+        os.killpg(process.pid, signal.SIGINT)  # as a terminal's Ctrl-C does
+    else:  # as `kill` does: the command only (Python's default: die at once)
+        process.send_signal(signal.SIGTERM)
     out, err = process.communicate(timeout=60)
-    assert process.returncode == 130, err
-    assert err.strip().splitlines()[-1] == "railride: interrupted"
+    assert process.returncode == status, err
+    assert err.strip().splitlines()[-1] == last
     assert "Traceback" not in err
     assert _none_left(str(path))  # the helper and its fork ended with it
     # and nothing came back after the staging folder was removed

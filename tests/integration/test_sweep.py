@@ -192,21 +192,24 @@ def test_sigkill_of_a_worker_is_one_line_and_resumes(small_scenario, tmp_path,
     _resumed_equals(path, results, reference)
 
 
-@pytest.mark.parametrize("presses", [1, 2])
+@pytest.mark.parametrize("presses", [1, 2, "sigterm"])
 def test_ctrl_c_keeps_finished_points_and_never_records_a_failure(
         small_scenario, tmp_path, reference, presses):
     # Once: the running points finish, no new one starts. Twice: the solver
     # stops at the end of its step; the point it was on stays undone, never
     # "failed" (a KeyboardInterrupt inside Exudyn used to look like one).
+    # SIGTERM (a batch system's time limit) is Ctrl-C twice, exit 143.
     path = small_scenario(**GRID)
     results = tmp_path / "res"
     process = _cli(["sweep", str(path), "--results", str(results)])
     _wait_for_points(results, 1, process)
-    for _ in range(presses):
+    if presses == "sigterm":
+        process.send_signal(signal.SIGTERM)
+    for _ in range(presses if presses != "sigterm" else 0):
         process.send_signal(signal.SIGINT)
         time.sleep(0.05)
     out, err = process.communicate(timeout=60)
-    assert process.returncode == 130
+    assert process.returncode == (143 if presses == "sigterm" else 130)
     assert err.strip().splitlines()[-1].startswith("railride: interrupted: ")
     assert "run again to resume" in err
     rows = _rows(next((results / "t").iterdir()))
@@ -303,10 +306,12 @@ def test_second_ctrl_c_keeps_what_the_workers_finished(small_scenario, tmp_path)
     assert all(r["status"] == "ok" for r in rows)
 
 
-def test_second_ctrl_c_terminates_running_workers(small_scenario, tmp_path):
+@pytest.mark.parametrize("stop", ["ctrl-c", "sigterm"])
+def test_second_ctrl_c_terminates_running_workers(small_scenario, tmp_path, stop):
     # pool.shutdown(wait=False) left the children computing: the process
     # waited for them at exit, and a finishing child's callback printed a
-    # traceback (cannot schedule new futures after shutdown).
+    # traceback (cannot schedule new futures after shutdown). SIGTERM to
+    # the command alone (as `kill` sends it) stops it the same way.
     path = small_scenario(**dict(LONG, seeds="[1, 2, 3, 4]"))
     results = tmp_path / "res"
     process = _cli(["sweep", str(path), "--results", str(results), "--workers", "3",
@@ -319,13 +324,15 @@ def test_second_ctrl_c_terminates_running_workers(small_scenario, tmp_path):
         time.sleep(0.1)
     else:
         raise AssertionError("the workers did not start")
-    for _ in range(2):
+    if stop == "sigterm":
+        process.send_signal(signal.SIGTERM)
+    for _ in range(2 if stop == "ctrl-c" else 0):
         os.killpg(process.pid, signal.SIGINT)  # as a terminal's Ctrl-C does
         time.sleep(0.05)
     start = time.monotonic()
     out, err = process.communicate(timeout=60)
     assert time.monotonic() - start < 3, err
-    assert process.returncode == 130, err
+    assert process.returncode == (130 if stop == "ctrl-c" else 143), err
     _no_railride_traceback(err)
     assert "railride: interrupted: 0 of 4 points are done" in err
     deadline = time.monotonic() + 5
