@@ -522,6 +522,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 _stopping = False  # Ctrl-C has stopped the command; it is reporting and leaving
+_reported = False  # the stop has been reported
 
 
 def _sigint(signum, frame):
@@ -538,7 +539,17 @@ def _sigint(signum, frame):
     if _stopping or interrupts.pressed():
         return
     _stopping = True
-    raise KeyboardInterrupt
+    interrupts.leave()
+
+
+def _report_stop() -> int:
+    """Say once that the command was stopped (Ctrl-C or SIGTERM); its status."""
+    global _reported
+    if not _reported:
+        _reported = True
+        print("railride: terminated (SIGTERM)" if interrupts.terminated()
+              else "railride: interrupted", file=sys.stderr)
+    return 130
 
 
 def _one_line_warning(message, category, filename, lineno, file=None, line=None):
@@ -560,23 +571,24 @@ def main(argv: list[str] | None = None) -> int:
         cannot do as asked), printed in one line; 130 after Ctrl-C or an
         interrupted sweep; 143 after SIGTERM, which stops the command as
         Ctrl-C pressed twice does (:func:`railride.interrupts.terminate`);
-        1 for a sweep with failed points or a lost sweep
-        worker. Any other exception propagates with its traceback (a bug,
-        not a user error).
+        1 for a sweep with failed points or a lost sweep worker. Any other
+        exception propagates with its traceback (a bug, not a user error).
     """
     import signal
 
-    from .run import background
-
+    global _reported
+    _reported = False
     command = argv is None and threading.current_thread() is threading.main_thread()
     if command:  # the process's command; a caller of main() keeps its own Ctrl-C
         signal.signal(signal.SIGINT, _sigint)
         signal.signal(signal.SIGTERM, interrupts.terminate)
     try:
+        from .run import background
+
         with background.allowed(command):  # a helper process beside a solve
             code = _main(argv)
-    except KeyboardInterrupt:  # pressed while the previous one was reported
-        code = 130
+    except KeyboardInterrupt:  # before _main's handling, or while it reported
+        code = _report_stop()
     if command:  # Python resets its handlers as it finalizes: a Ctrl-C then
         signal.signal(signal.SIGINT, signal.SIG_IGN)  # would kill it (-2)
         signal.signal(signal.SIGTERM, signal.SIG_IGN)
@@ -603,10 +615,12 @@ def _main(argv: list[str] | None) -> int:
     except Interrupted as error:
         print(_one_line("railride: ", error), file=sys.stderr)
         return 130
-    except KeyboardInterrupt:
-        print("railride: terminated (SIGTERM)" if interrupts.terminated()
-              else "railride: interrupted", file=sys.stderr)
-        return 130
+    except (KeyboardInterrupt, ImportError) as error:
+        # a stop inside a compiled module's set-up may come out as ImportError
+        if isinstance(error, ImportError) and not (
+                _stopping or interrupts.pressed() or interrupts.terminated()):
+            raise
+        return _report_stop()
     except BrokenPipeError:  # the reader went away (``railride list | head``)
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 141

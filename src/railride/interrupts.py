@@ -26,7 +26,19 @@ import threading
 from contextlib import contextmanager
 
 __all__ = ["solving", "graceful", "shielded", "stop_now", "stop_requested",
-           "pressed", "terminate", "terminated"]
+           "pressed", "terminate", "terminated", "leave", "Stop"]
+
+
+class Stop(KeyboardInterrupt):
+    """A stop asked by a signal (Ctrl-C, SIGTERM), raised by railride's handlers.
+
+    Caught wherever KeyboardInterrupt is. A subclass, because CPython 3.11
+    marks a plain KeyboardInterrupt that leaves code run by ``exec`` of a
+    string (a dataclass's methods, made as a module is imported) as
+    unhandled, and the process then dies of SIGINT whatever status it
+    returns (seen with a stop 0.2-0.5 s after the start of a run); the mark
+    is set for that exact type only.
+    """
 
 
 class _State:
@@ -37,6 +49,7 @@ class _State:
     graceful = False
     previous = None
     terminated = False  # SIGTERM arrived (:func:`terminate`)
+    leaving = False  # the command is stopping (:func:`leave`)
 
 
 _state = _State()
@@ -52,7 +65,7 @@ def _handler(signum, frame):
         return
     if _state.solving:
         return  # the post-step hook stops the solver at the end of this step
-    raise KeyboardInterrupt
+    raise Stop
 
 
 def _can_install() -> bool:
@@ -114,6 +127,8 @@ def solving():
         On leaving, if Ctrl-C asked the solver to stop.
     """
     with _installed():
+        if _state.leaving:  # a stop that was lost (see :func:`leave`)
+            raise Stop
         before = _state.count
         _state.solving += 1
         try:
@@ -121,7 +136,7 @@ def solving():
         finally:
             _state.solving -= 1
         if stop_now() and _state.count > before:
-            raise KeyboardInterrupt
+            raise Stop
 
 
 def terminate(signum, frame):
@@ -136,8 +151,21 @@ def terminate(signum, frame):
     _state.terminated = True
     _state.count = max(_state.count, 1) + 1
     if _state.shielded or _state.solving:
+        _state.leaving = True
         return  # the clean-up finishes; the solver stops at the end of the step
-    raise KeyboardInterrupt
+    leave()
+
+
+def leave():
+    """Raise :class:`Stop` for the ``railride`` command: it is leaving.
+
+    Recorded first: a stop raised where Python ignores exceptions (a
+    weakref callback inside an import; seen once in 40 SIGTERMs 0.15-0.4 s
+    after the start) is lost, and the run would go on; the next solve
+    raises it again as it starts (:func:`solving`).
+    """
+    _state.leaving = True
+    raise Stop
 
 
 def terminated() -> bool:
