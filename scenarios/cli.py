@@ -576,12 +576,14 @@ def main(argv: list[str] | None = None) -> int:
     """
     import signal
 
-    global _reported
-    _reported = False
+    global _reported, _stopping
+    _reported = _stopping = False
+    interrupts.fresh()
     command = argv is None and threading.current_thread() is threading.main_thread()
     if command:  # the process's command; a caller of main() keeps its own Ctrl-C
         signal.signal(signal.SIGINT, _sigint)
         signal.signal(signal.SIGTERM, interrupts.terminate)
+        sys.unraisablehook = interrupts.lost
     try:
         from .run import background
 
@@ -592,6 +594,8 @@ def main(argv: list[str] | None = None) -> int:
     if command:  # Python resets its handlers as it finalizes: a Ctrl-C then
         signal.signal(signal.SIGINT, signal.SIG_IGN)  # would kill it (-2)
         signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        if hasattr(signal, "setitimer"):  # no lost stop raised again now
+            signal.setitimer(signal.ITIMER_REAL, 0)
     if code == 130 and interrupts.terminated():
         code = 128 + signal.SIGTERM  # 143, as a shell reports a TERM
     return code

@@ -139,15 +139,23 @@ class TimeSeriesStore:
             self._write(self._pending_rows)
 
     def _write(self, rows: int) -> None:
+        """Write the first ``rows`` waiting rows of every column.
+
+        They leave memory only once every column is written: a stop between
+        two columns (Ctrl-C, SIGTERM) leaves the store as it was, and
+        :meth:`close` writes them again, whole.
+        """
         group = self.file["timeseries"]
-        for name, parts in self._pending.items():
-            values = np.concatenate(parts)
+        joined = {name: np.concatenate(parts) for name, parts in self._pending.items()}
+        for name, values in joined.items():
             data = group[name]
             data.resize((self.samples + rows,))
             data[self.samples:] = values[:rows]
-            self._pending[name] = [values[rows:]] if values.size > rows else []
-        self.samples += rows
-        self._pending_rows -= rows
+        left = {name: [values[rows:]] if values.size > rows else []
+                for name, values in joined.items()}
+        # one statement without a call: no signal handler runs inside it
+        self._pending, self.samples, self._pending_rows = \
+            left, self.samples + rows, self._pending_rows - rows
         self.file.attrs["samples"] = self.samples
         self.file.flush()
 

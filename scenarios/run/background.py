@@ -132,7 +132,7 @@ def _fork(child: Callable[[Connection], None],
         with contextlib.suppress(Exception):
             stream.flush()
     mine, theirs = Pipe()
-    mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, _STOPS)
     try:
         pid = os.fork()
     except BaseException:
@@ -145,7 +145,8 @@ def _fork(child: Callable[[Connection], None],
         try:
             signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the caller's
             signal.signal(signal.SIGTERM, signal.SIG_DFL)  # a TERM ends it at once
-            signal.pthread_sigmask(signal.SIG_SETMASK, mask)
+            signal.signal(signal.SIGALRM, signal.SIG_DFL)
+            signal.pthread_sigmask(signal.SIG_SETMASK, mask - _STOPS)
             if group:
                 with contextlib.suppress(OSError):
                     os.setpgid(0, 0)
@@ -164,6 +165,11 @@ def _fork(child: Callable[[Connection], None],
             os.setpgid(pid, pid)
     theirs.close()
     return pid, mine
+
+
+#: The signals by which the command stops (SIGALRM: a stop raised again,
+#: :func:`railride.interrupts.lost`).
+_STOPS = {signal.SIGINT, signal.SIGTERM, signal.SIGALRM}
 
 
 def _one_thread() -> None:
@@ -217,8 +223,16 @@ class Helper:
         self.pid, self._conn = 0, None
 
     def __enter__(self) -> Helper:
-        if forks():
-            self.pid, self._conn = _fork(self._serve, group=True)
+        if forks():  # a stop waits until the helper is known, so that it is ended
+            held = signal.pthread_sigmask(signal.SIG_BLOCK, _STOPS)
+            try:
+                self.pid, self._conn = _fork(self._serve, group=True)
+            finally:
+                try:  # a stop that came meanwhile is raised here
+                    signal.pthread_sigmask(signal.SIG_SETMASK, held)
+                except BaseException:
+                    self.close()
+                    raise
         return self
 
     def __exit__(self, *exc) -> None:

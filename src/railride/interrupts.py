@@ -26,7 +26,7 @@ import threading
 from contextlib import contextmanager
 
 __all__ = ["solving", "graceful", "shielded", "stop_now", "stop_requested",
-           "pressed", "terminate", "terminated", "leave", "Stop"]
+           "pressed", "terminate", "terminated", "leave", "lost", "fresh", "Stop"]
 
 
 class Stop(KeyboardInterrupt):
@@ -150,9 +150,9 @@ def terminate(signum, frame):
     """
     _state.terminated = True
     _state.count = max(_state.count, 1) + 1
-    if _state.shielded or _state.solving:
-        _state.leaving = True
-        return  # the clean-up finishes; the solver stops at the end of the step
+    if _state.leaving or _state.shielded or _state.solving:
+        _state.leaving = True  # stopping already: its clean-up is not cut short;
+        return  # a solve stops at the end of its step
     leave()
 
 
@@ -160,12 +160,41 @@ def leave():
     """Raise :class:`Stop` for the ``railride`` command: it is leaving.
 
     Recorded first: a stop raised where Python ignores exceptions (a
-    weakref callback inside an import; seen once in 40 SIGTERMs 0.15-0.4 s
-    after the start) is lost, and the run would go on; the next solve
-    raises it again as it starts (:func:`solving`).
+    weakref callback: seen once in 40 SIGTERMs 0.15-0.4 s after the start
+    of a ride, twice in 26 stops of a line survey) is lost; :func:`lost`
+    raises it again from ordinary code, and the next solve raises it as it
+    starts (:func:`solving`).
     """
     _state.leaving = True
     raise Stop
+
+
+def lost(unraisable) -> None:
+    """``sys.unraisablehook`` of the ``railride`` command.
+
+    A :class:`Stop` that Python could not raise (it landed in a weakref
+    callback or a ``__del__``) is raised again 5 ms later, from a SIGALRM
+    handler, and so from ordinary code, without the traceback Python
+    prints for it; anything else goes to Python's own hook.
+    """
+    if not isinstance(unraisable.exc_value, Stop) or not hasattr(signal, "setitimer"):
+        sys.__unraisablehook__(unraisable)
+        return
+    signal.signal(signal.SIGALRM, _again)
+    signal.setitimer(signal.ITIMER_REAL, 0.005)
+
+
+def _again(signum, frame):
+    if _state.shielded or _state.solving:
+        return  # the solve or clean-up already knows (``leaving``)
+    raise Stop
+
+
+def fresh() -> None:
+    """A new command in this process (``railride.main`` called again): no stop."""
+    if _state.depth == 0:
+        _state.count = 0
+        _state.terminated = _state.leaving = False
 
 
 def terminated() -> bool:

@@ -115,3 +115,38 @@ def test_ctrl_c_stops_the_command_and_its_helper(small_scenario, tmp_path, when,
     folder = tmp_path / "res" / f"stop_{when}"
     assert not folder.exists() or not any(folder.iterdir()), list(folder.iterdir())
 
+
+
+@pytest.mark.parametrize(("stop", "status"), [("SIGTERM", 143), ("SIGINT", 130)])
+def test_a_stop_during_the_helpers_fork_ends_the_helper(small_scenario, tmp_path, stop,
+                                                        status):
+    # The signal arrives while the fork has it blocked (here sent right after
+    # os.fork returns in the caller): it is raised once the helper is known,
+    # and the helper is ended with the command, not left running.
+    path = small_scenario(distance="4 km", name="fork_window")
+    script = tmp_path / "stop_at_fork.py"
+    script.write_text(f"""
+import os, signal, sys
+real = os.fork
+
+def fork():
+    os.fork = real
+    pid = real()
+    if pid:
+        os.kill(os.getpid(), signal.{stop})
+    return pid
+
+os.fork = fork
+sys.argv = ["railride", "run", {str(path)!r}, "--results", {str(tmp_path / "res")!r}]
+from railride.scenarios.cli import main
+sys.exit(main())
+""")
+    with (tmp_path / "err.txt").open("w") as err:  # a file: a helper left over
+        done = subprocess.run([sys.executable, str(script)],  # would hold a pipe
+                              stdout=subprocess.DEVNULL, stderr=err, timeout=120)
+    stderr = (tmp_path / "err.txt").read_text()
+    assert done.returncode == status, stderr
+    assert "Traceback" not in stderr
+    # ended and reaped before the command returned (it used to run on for
+    # seconds, until it found its caller gone)
+    assert not _processes_running(str(script))

@@ -60,3 +60,58 @@ def test_a_stop_that_was_lost_is_raised_again_by_the_next_solve(monkeypatch):
     monkeypatch.setattr(interrupts._state, "leaving", False)
     with interrupts.solving():  # a library caller's state: it runs
         pass
+
+
+def test_a_second_sigterm_does_not_cut_the_clean_up_short(monkeypatch):
+    # The first SIGTERM raises Stop; a second one while the command cleans
+    # up (ends its helper, removes its staging folder) is counted, not raised.
+    for name, value in (("leaving", False), ("terminated", False), ("count", 0)):
+        monkeypatch.setattr(interrupts._state, name, value)
+    with pytest.raises(interrupts.Stop):
+        interrupts.terminate(signal.SIGTERM, None)
+    interrupts.terminate(signal.SIGTERM, None)  # returns
+    assert interrupts.terminated()
+
+
+@posix
+def test_a_stop_python_could_not_raise_is_raised_again(monkeypatch):
+    # Python ignores an exception raised in a weakref callback or __del__;
+    # the command's unraisable hook raises a Stop again from ordinary code.
+    import time
+    from types import SimpleNamespace
+
+    others = []
+    monkeypatch.setattr(sys, "__unraisablehook__", others.append)
+    previous = signal.getsignal(signal.SIGALRM)
+    try:
+        interrupts.lost(SimpleNamespace(exc_value=ValueError("not a stop")))
+        assert len(others) == 1
+        with pytest.raises(interrupts.Stop):
+            interrupts.lost(SimpleNamespace(exc_value=interrupts.Stop()))
+            time.sleep(2)
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+def test_each_command_starts_without_an_earlier_stop(monkeypatch, capsys):
+    # A stop earlier in the process (a notebook's Ctrl-C) must not turn a
+    # real ImportError of a later command into "interrupted".
+    from railride.scenarios import cli
+
+    def fails(args):
+        raise ImportError("a real import failure")
+
+    monkeypatch.setattr(cli, "_cmd_list", fails)
+    monkeypatch.setattr(interrupts._state, "count", 1)
+    monkeypatch.setattr(interrupts._state, "terminated", True)
+    with pytest.raises(ImportError, match="a real import failure"):
+        cli.main(["list"])
+
+    def stopped_inside_an_import(args):
+        interrupts._state.terminated = True
+        raise ImportError("initialization failed")
+
+    monkeypatch.setattr(cli, "_cmd_list", stopped_inside_an_import)
+    assert cli.main(["list"]) == 143
+    assert capsys.readouterr().err == "railride: terminated (SIGTERM)\n"

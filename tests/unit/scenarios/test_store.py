@@ -136,3 +136,33 @@ def test_damaged_metadata_and_a_broken_time_grid_are_refused(tmp_path):
     with pytest.raises(InputError) as error:
         read_timeseries(tmp_path)  # a folder
     assert "\n" not in str(error.value)
+
+
+def test_a_stop_between_two_columns_loses_no_row(tmp_path, monkeypatch):
+    # Ctrl-C or SIGTERM landing between the columns of one write: the rows
+    # stay waiting until all are written, and closing the store (as an
+    # interrupted line run does) writes them whole; it used to write the
+    # columns again from half-consumed buffers and fail (TypeError).
+    from railride.interrupts import Stop
+
+    path = tmp_path / "t.h5"
+    store = TimeSeriesStore(path, {"time": "s", "a": "m/s^2"}, {}, double=["time"])
+    t = np.arange(7000) * 4e-3
+    store.append({"time": t, "a": np.sin(t)})
+    original, calls = h5py.Dataset.__setitem__, []
+
+    def second_column_stopped(self, key, value):
+        calls.append(self.name)
+        if len(calls) == 2:
+            raise Stop
+        original(self, key, value)
+
+    monkeypatch.setattr(h5py.Dataset, "__setitem__", second_column_stopped)
+    with pytest.raises(Stop):
+        store.write_pending()
+    monkeypatch.setattr(h5py.Dataset, "__setitem__", original)
+    store.close(complete=False, interrupted_at=float(t[-1]))
+    with pytest.warns(railride.RailrideWarning):
+        table = read_timeseries(path, allow_incomplete=True)
+    np.testing.assert_array_equal(table.index.to_numpy(), t)
+    np.testing.assert_allclose(table["a [m/s^2]"], np.sin(t), rtol=1e-6)
