@@ -114,8 +114,8 @@ def _fork(child: Callable[[Connection], None],
     """Fork a process that runs ``child(its end of a pipe)`` and exits.
 
     The child never returns into the caller's code, whatever it raises; it
-    ignores Ctrl-C and dies of SIGTERM (both are blocked across the fork,
-    so neither lands in the caller's handlers between the fork and that),
+    ignores Ctrl-C and dies of SIGTERM (the stops are blocked across the
+    fork, so none lands in the caller's handlers between the fork and that),
     holds no pipe to anyone but its parent, and does its linear algebra on
     one thread (:func:`_one_thread`). With ``group``, it leads a process
     group of its own, set on both sides of the fork so that it is in place
@@ -168,8 +168,9 @@ def _fork(child: Callable[[Connection], None],
 
 
 #: The signals by which the command stops (SIGALRM: a stop raised again,
-#: :func:`railride.interrupts.lost`).
-_STOPS = {signal.SIGINT, signal.SIGTERM, signal.SIGALRM}
+#: :func:`railride.interrupts.lost`), those the system has.
+_STOPS = {getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGALRM")
+          if hasattr(signal, name)}
 
 
 def _one_thread() -> None:
