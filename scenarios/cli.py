@@ -521,7 +521,6 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-_stopping = False  # Ctrl-C has stopped the command; it is reporting and leaving
 _reported = False  # the stop has been reported
 
 
@@ -535,10 +534,8 @@ def _sigint(signum, frame):
     and leaving at once: a further Ctrl-C is ignored, rather than cutting
     the report short or turning it into a traceback.
     """
-    global _stopping
-    if _stopping or interrupts.pressed():
+    if interrupts.leaving() or interrupts.pressed():
         return
-    _stopping = True
     interrupts.leave()
 
 
@@ -576,8 +573,8 @@ def main(argv: list[str] | None = None) -> int:
     """
     import signal
 
-    global _reported, _stopping
-    _reported = _stopping = False
+    global _reported
+    _reported = False
     interrupts.fresh()
     command = argv is None and threading.current_thread() is threading.main_thread()
     if command:  # the process's command; a caller of main() keeps its own Ctrl-C
@@ -622,7 +619,7 @@ def _main(argv: list[str] | None) -> int:
     except (KeyboardInterrupt, ImportError) as error:
         # a stop inside a compiled module's set-up may come out as ImportError
         if isinstance(error, ImportError) and not (
-                _stopping or interrupts.pressed() or interrupts.terminated()):
+                interrupts.leaving() or interrupts.pressed()):
             raise
         return _report_stop()
     except BrokenPipeError:  # the reader went away (``railride list | head``)

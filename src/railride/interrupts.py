@@ -26,7 +26,8 @@ import threading
 from contextlib import contextmanager
 
 __all__ = ["solving", "graceful", "shielded", "stop_now", "stop_requested",
-           "pressed", "terminate", "terminated", "leave", "lost", "fresh", "Stop"]
+           "pressed", "terminate", "terminated", "leave", "leaving", "lost", "fresh",
+           "Stop"]
 
 
 class Stop(KeyboardInterrupt):
@@ -200,6 +201,11 @@ def fresh() -> None:
 def terminated() -> bool:
     """SIGTERM has stopped this process (:func:`terminate`)."""
     return _state.terminated
+
+
+def leaving() -> bool:
+    """The command is stopping (:func:`leave`; SIGTERM, or the command's Ctrl-C)."""
+    return _state.leaving
 
 
 def stop_requested() -> bool:

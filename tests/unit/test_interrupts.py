@@ -105,11 +105,12 @@ def test_each_command_starts_without_an_earlier_stop(monkeypatch, capsys):
     monkeypatch.setattr(cli, "_cmd_list", fails)
     monkeypatch.setattr(interrupts._state, "count", 1)
     monkeypatch.setattr(interrupts._state, "terminated", True)
+    monkeypatch.setattr(interrupts._state, "leaving", False)
     with pytest.raises(ImportError, match="a real import failure"):
         cli.main(["list"])
 
-    def stopped_inside_an_import(args):
-        interrupts._state.terminated = True
+    def stopped_inside_an_import(args):  # as a SIGTERM there leaves the state
+        interrupts._state.terminated = interrupts._state.leaving = True
         raise ImportError("initialization failed")
 
     monkeypatch.setattr(cli, "_cmd_list", stopped_inside_an_import)
