@@ -41,7 +41,6 @@ __all__ = ["LineSurvey", "LinePiece", "run_line", "check_line", "line_pieces",
            "section_units", "SECTION_UNITS", "CARBODY_POINTS"]
 
 
-
 @dataclass(frozen=True)
 class LinePiece:
     """A continuous stretch of the line, run on its own.
