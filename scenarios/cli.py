@@ -318,9 +318,6 @@ def _cmd_sweep(args, scenario=None) -> int:
     from .run.sweep import run_sweep
 
     scenario = scenario or load_scenario(_resolve_file(args.file))
-    if "run" not in scenario.values:
-        raise UsageError(f"{args.file}: a {scenario.kind!r} scenario has no grid to "
-                         "sweep; railride sweep needs a coach scenario")
     summary = run_sweep(scenario, args.results, args.run,
                         workers=getattr(args, "workers", None),
                         scheduler=getattr(args, "scheduler", None),
@@ -403,7 +400,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.set_defaults(func=_cmd_run)
 
     sweep = sub.add_parser(
-        "sweep", help="run a coach scenario's grid in parallel, resumable")
+        "sweep", help="run the grid of a ride, comparison, sweep or test-zone "
+                 "scenario in parallel, resumable")
     sweep.add_argument("file", help="coach scenario TOML file (or a shipped name)")
     sweep.add_argument("--workers", type=int, default=None,
                        help="local worker processes, 1 to 4 x the CPUs (default: "

@@ -52,6 +52,10 @@ from .ride import coach_references
 from .screening import check_screen
 from .validation import validate
 
+#: The kinds a sweep runs: their grid points are all they compute (a line's
+#: segments, a carbody study's cases, a track-loading run's P2 table are not).
+SWEPT_KINDS = ("ride", "comparison", "sweep", "test-zone")
+
 __all__ = ["SweepSummary", "SweepInterrupted", "run_sweep", "run_sweep_scenario",
            "sweep_folder_name"]
 
@@ -288,7 +292,8 @@ def run_sweep(
     Parameters
     ----------
     scenario : Scenario
-        A coach scenario (kind ride, comparison or sweep).
+        A coach scenario of a kind in :data:`SWEPT_KINDS` (ride,
+        comparison, sweep, test-zone).
     results : str or pathlib.Path
         Results root.
     run : str, optional
@@ -326,6 +331,12 @@ def run_sweep(
         When a worker process or the Dask cluster failed; finished points
         are kept.
     """
+    if scenario.kind not in SWEPT_KINDS:
+        raise InputError(
+            f"a {scenario.kind!r} scenario is not swept: a sweep runs grid points "
+            f"as plain rides and would leave out what a {scenario.kind!r} run adds; "
+            "allowed: a scenario of kind " + ", ".join(repr(k) for k in SWEPT_KINDS)
+            + "; run this one with railride run")
     if workers is None:
         workers = scenario.values.get("sweep", {}).get("workers", 1)
     check_workers(workers)

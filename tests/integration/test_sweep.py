@@ -142,6 +142,19 @@ def test_a_sweep_that_fails_validation_does_not_start(small_scenario, tmp_path,
     assert not (tmp_path / "res").exists()  # nothing created
 
 
+@pytest.mark.parametrize("shipped", ["line_survey", "carbody_flexibility",
+                                     "dipped_joint", "dumitriu2016_element"])
+def test_a_kind_whose_run_adds_to_its_points_is_not_swept(shipped, tmp_path, capsys):
+    """A sweep would run a line, a carbody study or a track-loading run as
+    plain rides, leaving out its segments, cases or P2 table: refused."""
+    assert main(["sweep", shipped, "--results", str(tmp_path / "res")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "is not swept" in err
+    assert "allowed: a scenario of kind 'ride', 'comparison', 'sweep', 'test-zone'" in err
+    assert "railride run" in err
+    assert not (tmp_path / "res").exists()
+
+
 def test_parallel_local_workers_give_the_same_table(small_scenario, tmp_path,
                                                     reference):
     path = small_scenario(**GRID)
