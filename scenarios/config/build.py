@@ -312,6 +312,7 @@ def measured_profile(path: Path, max_memory: int | None = None) -> TrackProfile:
         check_profile_memory(lines, f"{path}: the measured profile", "use a shorter "
                              "or coarser file", max_memory)
     profile = read_profile_csv(path)
+    check_plausible_height(path, profile.distance, profile.height)
     if file_digest(path)[0] != digest:
         raise InputError(f"{path}: the profile file changed while it was read; "
                          "allowed: a file that stays as it is while railride runs")
@@ -429,6 +430,23 @@ def roughness_band(track: Mapping) -> tuple[float, float]:
 LARGEST_PLAUSIBLE_HEIGHT = 0.1
 
 
+def check_plausible_height(path, chainage: np.ndarray, height: np.ndarray) -> None:
+    """Warn where a measured rail height exceeds the plausible [m].
+
+    Vertical irregularities are millimetres to centimetres: a height above
+    :data:`LARGEST_PLAUSIBLE_HEIGHT` is most likely millimetres read as
+    metres, or a level not detrended. ``chainage`` and ``height`` [m] are
+    the file's samples (nan heights are skipped).
+    """
+    if not np.any(np.abs(height) > LARGEST_PLAUSIBLE_HEIGHT):
+        return
+    peak = int(np.nanargmax(np.abs(height)))
+    warnings.warn(
+        f"{path}: the profile reaches {height[peak]:g} m at {chainage[peak]:g} m; "
+        "vertical irregularities are millimetres to centimetres: check the unit "
+        "(heights in m)", RailrideWarning, stacklevel=2)
+
+
 def track_profile(track: Mapping, spectrum: str, seed: int, length: float,
                   base_dir=None, max_memory: int | None = None) -> TrackProfile:
     """The ramped-in profile a run uses, at least ``length`` long [m].
@@ -447,13 +465,6 @@ def track_profile(track: Mapping, spectrum: str, seed: int, length: float,
     path = profile_path(track, base_dir)
     if path is not None:
         profile = measured_profile(path)
-        peak = int(np.argmax(np.abs(profile.height)))
-        if abs(profile.height[peak]) > LARGEST_PLAUSIBLE_HEIGHT:
-            warnings.warn(
-                f"{path}: the profile reaches {profile.height[peak]:g} m at "
-                f"{profile.distance[peak]:g} m; vertical irregularities are "
-                "millimetres to centimetres: check the unit (heights in m)",
-                RailrideWarning, stacklevel=2)
     else:
         band = (track["band_min"], track["band_max"])
         profile = synthesise(spectrum, max(length, band[1]), seed, band,

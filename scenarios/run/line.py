@@ -19,16 +19,22 @@ from __future__ import annotations
 
 import math
 import time
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from ...errors import InputError, SimulationError
+from ...errors import InputError, RailrideWarning, SimulationError
 from ...vehicle.linear.equations import CARBODY_POINTS
 from ...vehicle.track.profile import check_synthesis
-from ..config.build import coach_parameters, profile_path, secondary_variant
+from ..config.build import (
+    check_plausible_height,
+    coach_parameters,
+    profile_path,
+    secondary_variant,
+)
 from ..config.loader import Scenario
 from ..output.files import check_run_name, check_writable, run_folder
 from ..output.progress import Progress
@@ -153,7 +159,7 @@ def check_line(scenario: Scenario, max_memory: int, results=None) -> str:
             check_synthesis(max(line["stretch_length"], track["band_max"]),
                             (track["band_min"], track["band_max"]), track["spacing"],
                             points[0].seed)
-        _check_quality_spacing(track["spacing"], "[track] spacing")
+            _check_quality_spacing(track["spacing"], "[track] spacing")
         coach = coach_parameters(values)
         secondary = secondary_variant(values["secondary"], points[0].variant)
         if secondary.is_linear:
@@ -174,8 +180,8 @@ def check_line(scenario: Scenario, max_memory: int, results=None) -> str:
         raise InputError(f"{where}: {error}") from None
     total = sum(pieces)
     duration = total / points[0].speed
-    spacing = values["track"]["spacing"]
-    if profile_path(values["track"], scenario.base_dir) is None:
+    spacing = found[0].profile if measured else values["track"]["spacing"]
+    if not measured:
         # held: three spline windows and three stretch realisations
         samples = 3 * (WINDOW + 2 * MARGIN) + 3 * (line["stretch_length"]
                                                    + line["blend_length"]) / spacing
@@ -226,8 +232,14 @@ def _check_quality_spacing(spacing, what: str) -> None:
                          f"{max_spacing('D1'):g} m")
 
 
+#: Least running time a section is rated on [s]: the shortest section_length
+#: allowed, and of the sections a line's ends cut short, the shortest that
+#: may be a hot spot.
+SECTION_SECONDS = 1.0
+
+
 def _check_line_values(line: Mapping, run: Mapping, speed: float) -> None:
-    shortest = speed * 1.0  # a section holds at least a second of running
+    shortest = speed * SECTION_SECONDS
     if not (line["section_length"] >= shortest):
         raise InputError(f"[line] section_length={line['section_length']!r} m; "
                          f"allowed: at least one second of running, {shortest:.1f} m "
@@ -237,6 +249,9 @@ def _check_line_values(line: Mapping, run: Mapping, speed: float) -> None:
                          f"the output step {run['output_step']:g} s")
     if not 1 <= line["hot_spots"] <= 1000:
         raise InputError(f"[line] hot_spots={line['hot_spots']!r}; allowed: 1 to 1000")
+    if not line["max_gap"] >= 0:
+        raise InputError(f"[line] max_gap={line['max_gap']!r} m; allowed: a length "
+                         ">= 0 m, e.g. \"5 m\"")
 
 
 def line_pieces(scenario: Scenario, profiles: bool = True):
@@ -265,6 +280,9 @@ def line_pieces(scenario: Scenario, profiles: bool = True):
     geometry = read_geometry(path, spacing=None, max_gap=line["max_gap"],
                              on_gap=line["on_gap"], repeated=line["repeated"],
                              backwards=line["backwards"])
+    if geometry.pieces:
+        worst = max(geometry.pieces, key=lambda p: float(np.max(np.abs(p.height))))
+        check_plausible_height(path, worst.chainage, worst.height)
     pieces, left = [], run["distance"]
     rated = point.speed * (run["run_in"] + 5.0) + PROFILE_MARGIN
     events = [e.describe() for e in geometry.events]
@@ -286,6 +304,13 @@ def line_pieces(scenario: Scenario, profiles: bool = True):
     if not pieces:
         raise InputError(f"{path}: no piece of the geometry is long enough for a "
                          f"rated run ({rated:.0f} m)")
+    if left > rated:  # every piece used, and still short of the distance asked
+        short = (f"[run] distance = {run['distance']:g} m asks for more than the "
+                 f"geometry holds: {run['distance'] - left:.1f} m of it are run "
+                 "(the pieces long enough for a rated run, each up to "
+                 f"{PROFILE_MARGIN:g} m before its end)")
+        events.append(short)
+        warnings.warn(f"{path}: {short}", RailrideWarning, stacklevel=2)
     return pieces, events
 
 
@@ -389,7 +414,7 @@ def _survey(scenario: Scenario, out: Path, progress: bool) -> LineSurvey:
                         double=["time", "chainage",
                                 *(f"filtered_{p}" for p in CARBODY_POINTS)])
                 store.append({k: v for k, (_, v) in columns.items()})
-                last_time = float(response.time[-1])
+                last_time = offset + float(response.time[-1])
                 if line["csv"]:
                     csv_file = _append_csv(out / "timeseries.csv", csv_file, columns)
                 done += response.speed * (response.time[-1] - response.time[0])
@@ -480,10 +505,16 @@ def section_units(row: dict) -> dict:
 
 
 def _hot_spots(rows: list, count: int) -> list:
-    """The sections with the largest 0.4-10 Hz maximum at any point, worst first."""
+    """The sections with the largest 0.4-10 Hz maximum at any point, worst first.
+
+    A section cut short by the line's ends holding less than
+    :data:`SECTION_SECONDS` of running is not one (its statistics rest on a
+    few samples).
+    """
     def worst(row):
         values = [row[f"max_filtered_{p}"] for p in CARBODY_POINTS]
         finite = [v for v in values if math.isfinite(v)]
         return max(finite) if finite else -math.inf
 
-    return sorted(rows, key=worst, reverse=True)[:count]
+    rated = [row for row in rows if row["duration"] >= SECTION_SECONDS]
+    return sorted(rated, key=worst, reverse=True)[:count]

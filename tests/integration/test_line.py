@@ -135,6 +135,63 @@ def test_an_interrupted_line_leaves_a_file_that_says_so(tmp_path, monkeypatch):
     assert partial.index[-1] == pytest.approx(30.0)  # two 15-s segments
 
 
+def test_an_interrupted_line_of_two_pieces_says_where_on_the_line(tmp_path,
+                                                                  monkeypatch):
+    """The stop time is the line's (piece 2 runs on from piece 1's end)."""
+    from railride.vehicle.ride import streaming
+
+    calls, push = [], streaming.StreamedRide.push
+
+    def interrupt_fifth(self, accelerations):  # piece 1 is 3 segments
+        calls.append(1)
+        if len(calls) == 5:
+            raise KeyboardInterrupt
+        return push(self, accelerations)
+
+    monkeypatch.setattr(streaming.StreamedRide, "push", interrupt_fifth)
+    path = _geometry_file(tmp_path, gap=50.0)
+    scenario = railride.load_scenario(line_file(
+        tmp_path, distance="3.2 km", track=f'profile_file = "{path.name}"'))
+    with pytest.raises(KeyboardInterrupt):
+        scenario.run(tmp_path / "results", "cut")
+    kept = tmp_path / "results" / "line" / "cut.incomplete" / "timeseries.h5"
+    with pytest.warns(railride.RailrideWarning, match="incomplete"):
+        partial = read_timeseries(kept, ["piece"], allow_incomplete=True)
+    assert set(partial["piece [-]"]) == {0.0, 1.0}
+    end = partial.index[-1]  # piece 1's 1598.75 m (36 s), then 15 s of piece 2
+    assert end == pytest.approx(1598.75 / (160 / 3.6) + 15.0, abs=0.01)
+    with pytest.raises(InputError, match=f"the run stopped at t = {end:g} s"):
+        read_timeseries(kept)
+
+
+def test_short_sections_at_the_ends_are_no_hot_spots():
+    rows = [{"section": k, "duration": d, **{f"max_filtered_{p}": m
+                                              for p in ("centre", "front", "rear")}}
+            for k, (d, m) in enumerate([(0.2, 9.0), (11.25, 1.0), (11.25, 2.0),
+                                        (0.999, 5.0), (1.0, 0.5)])]
+    assert [r["section"] for r in line_run._hot_spots(rows, 10)] == [2, 1, 4]
+
+
+def test_heights_beyond_the_plausible_are_warned_about(tmp_path):
+    """Millimetres under a header in metres: warned at validation."""
+    path = _geometry_file(tmp_path, gap=0.0)
+    text = path.read_text().replace("height [mm]", "height [m]", 1)
+    path.write_text(text)
+    scenario = railride.load_scenario(line_file(
+        tmp_path, distance="3 km", track=f'profile_file = "{path.name}"'))
+    with pytest.warns(railride.RailrideWarning, match=r"geometry.csv: the profile "
+                      r"reaches -?\d+(\.\d+)? m at 1\d+(\.\d+)? m; .*check the unit"):
+        scenario.validate()
+
+
+def test_a_measured_line_does_not_apply_the_synthesis_spacing(tmp_path):
+    path = _geometry_file(tmp_path, gap=0.0)
+    scenario = railride.load_scenario(line_file(
+        tmp_path, distance="3 km",
+        track=f'profile_file = "{path.name}"\nspacing = "1 m"\nband_min = "5 m"'))
+    assert "1 line of 3.0 km in 1 piece(s)" in scenario.validate()
+
+
 def _geometry_file(tmp_path, gap):
     """A measured line from chainage 12 km: 1.6 km, a gap, 1.6 km more."""
     profile = synthesise("ore-b176-low", 3300.0, seed=4)
@@ -153,10 +210,16 @@ def test_a_measured_line_with_a_gap_runs_as_two_pieces(tmp_path):
     scenario = railride.load_scenario(line_file(
         tmp_path, distance="20 km", track=f'profile_file = "{path.name}"',
         line='max_gap = "5 m"'))
-    survey = scenario.run(tmp_path / "results", "m1")
+    # 20 km asked of 3.25 km: what is run is said, in a warning and the events
+    short = (r"\[run\] distance = 20000 m asks for more than the geometry holds: "
+             r"3247.8 m of it are run")
+    with pytest.warns(railride.RailrideWarning, match=short):
+        survey = scenario.run(tmp_path / "results", "m1")
     (a0, a1), (b0, b1) = survey.pieces
     assert a0 == pytest.approx(12000.0) and b0 == pytest.approx(13650.0)
+    assert a1 - a0 + b1 - b0 == pytest.approx(3247.75)
     assert any("Gap of 50" in e for e in survey.events)
+    assert any("asks for more than the geometry holds" in e for e in survey.events)
     for row in survey.sections:
         centre = 0.5 * (row["chainage_start"] + row["chainage_end"])
         assert a0 - 500 <= centre <= a1 or b0 - 500 <= centre <= b1
@@ -167,7 +230,7 @@ def test_a_measured_line_with_a_gap_runs_as_two_pieces(tmp_path):
     np.testing.assert_allclose(np.diff(time.to_numpy()), 4e-3, rtol=0, atol=1e-9)
     # interpolated instead, one piece
     scenario = railride.load_scenario(line_file(
-        tmp_path, distance="20 km", track=f'profile_file = "{path.name}"',
+        tmp_path, distance="3 km", track=f'profile_file = "{path.name}"',
         line='max_gap = "60 m"'))
     assert len(line_run.line_pieces(scenario)[0]) == 1
 
@@ -192,7 +255,7 @@ def test_a_solver_failure_names_the_chainage_on_the_line(tmp_path, monkeypatch):
     monkeypatch.setattr(solver.SegmentedSolve, "advance", fail)
     path = _geometry_file(tmp_path, gap=50.0)
     scenario = railride.load_scenario(line_file(
-        tmp_path, distance="20 km", track=f'profile_file = "{path.name}"',
+        tmp_path, distance="3.2 km", track=f'profile_file = "{path.name}"',
         line='max_gap = "5 m"'))
     with pytest.raises(SimulationError, match=r"line chainage 14538.9 m of the "
                        r"leading wheelset \(piece 2 of 2\): the Exudyn solver failed "
@@ -203,6 +266,8 @@ def test_a_solver_failure_names_the_chainage_on_the_line(tmp_path, monkeypatch):
 @pytest.mark.parametrize(("change", "message"), [
     ({"line": 'segment = "1 ms"'}, "segment=0.001 s; allowed: at least"),
     ({"line": "hot_spots = 0"}, "hot_spots=0; allowed: 1 to 1000"),
+    ({"line": 'max_gap = "-1 m"'}, r"line.toml: \[line\] max_gap=-1.0 m; allowed: a "
+     "length >= 0 m"),
     ({"line": 'blend_length = "2 km"'}, "blend_length=2000"),
     ({"track": 'model = "contact"'}, "rigid track only"),
     ({"track": 'profile_file = "missing.csv"'}, "missing.csv: no such"),

@@ -205,6 +205,15 @@ def test_implausible_inputs_are_warned_about_in_one_line(small_scenario, tmp_pat
                       match=r"reaches 1e\+06 m at 49.75 m"):
         railride.track(profile_file=str(tmp_path / "spike.csv"))
 
+    # railride validate makes the check a run makes: the same one line
+    (tmp_path / "data").mkdir()
+    (tmp_path / "spike.csv").rename(tmp_path / "data" / "line.csv")
+    path = _with_profile(small_scenario(name="spiked"))
+    assert main(["validate", str(path)]) == 0
+    err = capsys.readouterr().err
+    assert err.count("railride: warning:") == 1
+    assert "line.csv: the profile reaches 1e+06 m at 49.75 m" in err
+
 
 def test_records_with_values_of_the_wrong_type_are_computed_again(
         small_scenario, tmp_path, capsys):

@@ -338,6 +338,7 @@ class _Reader:
         self.limit = math.nan  # longest regular step, 1.5 spacings [m]
         self.line = 0  # the file line last read
         self.columns: tuple[int, int] = (0, 0)
+        self.width = 2  # cells in the header row
         self.names: tuple[str, str] = ("chainage", "height")
         self.scales: tuple[float, float] = (1.0, 1.0)
         self.rows = 0
@@ -389,6 +390,11 @@ class _Reader:
         """Find the columns and their units (scales to [m]) in the header row."""
         names = [cell.split("[")[0].strip().lower() for cell in row]
         where = f"{self.path}: line {self.line}"
+        other = [d for d in ";\t|" if len(row) == 1 and d in row[0]]
+        if other:
+            raise InputError(f"{where}: one column {row[0]!r}, its names separated "
+                             f"by {other[0]!r}; allowed: {_ALLOWED_FILE}, separated "
+                             "by commas")
         found = [name for name in ("chainage", "distance") if name in names]
         if len(found) > 1:
             raise InputError(f"{where}: both columns 'chainage' and 'distance'; "
@@ -412,10 +418,16 @@ class _Reader:
             columns.append(index)
         self.columns, self.scales = tuple(columns), tuple(scales)
         self.names = (found[0], "height")
+        self.width = len(row)
 
     def _record(self, row: list[str]) -> tuple[float, float, int]:
         """One data row: chainage [m], height [m] (nan for a dropout), line."""
         (ci, hi), (cs, hs) = self.columns, self.scales
+        if any(cell.strip() for cell in row[self.width:]):  # 13250,000,-0,1792
+            raise InputError(
+                f"{self.path}: line {self.line}: {len(row)} cells, the header has "
+                f"{self.width}; allowed: one value per column of the header, with "
+                "'.' as the decimal point")
         try:
             chainage, cell = float(row[ci]), row[hi].strip()
         except (ValueError, IndexError):
@@ -451,11 +463,15 @@ class _Reader:
             raise InputError(f"{self.path}: no samples after the header; allowed: "
                              f"{_ALLOWED_FILE}")
         steps = np.diff([record[0] for record in head])
-        steps = steps[steps > _TOL]
         if not steps.size:
-            raise InputError(f"{self.path}: cannot tell the spacing, the chainage "
-                             f"does not increase in the first {len(head)} rows; "
-                             "allowed: spacing given, e.g. spacing='0.25 m'")
+            raise InputError(f"{self.path}: one sample; allowed: at least "
+                             f"{MIN_PIECE_SAMPLES} samples of increasing chainage")
+        if not np.any(steps > _TOL):
+            raise InputError(f"{self.path}: the chainage does not increase over the "
+                             f"first {len(head)} rows (a recording made running "
+                             "backwards?), so its spacing cannot be told; allowed: "
+                             "increasing chainage (reverse the rows)")
+        steps = steps[steps > _TOL]
         return float(f"{np.median(steps):.10g}")
 
     def read(self, handle) -> MeasuredGeometry:
@@ -560,7 +576,7 @@ class _Reader:
                 raise InputError(
                     f"{self.path}: line {line}: chainage goes back from "
                     f"{_m(self.prev_c)} m to {_m(c)} m; allowed: increasing "
-                    "chainage, or backwards='split' or 'drop'")
+                    'chainage, or backwards = "split" or "drop"')
             if options.backwards == "drop":
                 self.drop = [line, c, c]
                 return
@@ -572,7 +588,7 @@ class _Reader:
                 raise InputError(
                     f"{self.path}: line {repeat}: chainage {_m(c)} m repeats the "
                     "line before; allowed: one sample per chainage, or "
-                    "repeated='average'")
+                    'repeated = "average"')
             self._event("repeated", c, 0.0, repeat, "averaged")
         if math.isnan(z):
             if self.nan_run is None:
@@ -640,7 +656,7 @@ class _Reader:
                 f"{self.path}: no continuous stretch of at least "
                 f"{MIN_PIECE_SAMPLES} samples at {_m(self.spacing)} m spacing; "
                 "allowed: a file with at least that many samples between its "
-                "defects (a longer max_gap or on_gap='interpolate' bridges more)")
+                'defects (a longer max_gap or on_gap = "interpolate" bridges more)')
 
 
 def read_geometry(path: str | Path, spacing=None, max_gap="5 m",

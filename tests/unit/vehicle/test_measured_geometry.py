@@ -164,7 +164,7 @@ def test_repeated_chainage_refused_on_request(tmp_path):
     rows = _samples(0.0, 5.0)
     rows.insert(11, (2.5, 1e-3))
     with pytest.raises(InputError, match=r"geometry.csv: line 13: chainage 2.5 m "
-                       r"repeats the line before; allowed: .*repeated='average'"):
+                       r'repeats the line before; allowed: .*repeated = "average"'):
         read_geometry(_write(tmp_path, rows), repeated="error")
 
 
@@ -177,7 +177,7 @@ def _reversing():
 def test_backwards_chainage_refused_by_default(tmp_path):
     with pytest.raises(InputError, match=r"geometry.csv: line 43: chainage goes "
                        r"back from 10 m to 9.5 m; allowed: increasing chainage, or "
-                       r"backwards='split' or 'drop'"):
+                       r'backwards = "split" or "drop"'):
         read_geometry(_write(tmp_path, _reversing()))
 
 
@@ -433,7 +433,30 @@ def test_bad_files(tmp_path):
     refused(_write(tmp_path, _samples(0.0, 0.5), name="short.csv"),
             "no continuous stretch of at least 4 samples at 0.25 m spacing")
     still = [(1.0, 0.0), (1.0, 0.0)]
-    refused(_write(tmp_path, still, name="still.csv"), "cannot tell the spacing")
+    refused(_write(tmp_path, still, name="still.csv"),
+            r"the chainage does not increase over the first 2 rows .*allowed: "
+            r"increasing chainage \(reverse the rows\)")
+    backwards = _samples(0.0, 5.0)[::-1]
+    refused(_write(tmp_path, backwards, name="reversed.csv"),
+            "does not increase over the first 21 rows")
+    refused(_write(tmp_path, [(0.0, 0.0)], name="one.csv"),
+            "one sample; allowed: at least 4 samples of increasing chainage")
+    semicolons = _write(tmp_path, [f"{s!r};{z!r}" for s, z in _samples(0.0, 5.0)],
+                        "chainage [m];height [m]", name="semicolon.csv")
+    refused(semicolons, "line 1: one column 'chainage \\[m\\];height \\[m\\]', its "
+            "names separated by ';'; allowed: .*separated by commas")
+
+
+def test_a_row_with_more_values_than_the_header_is_refused(tmp_path):
+    """A decimal comma splits a number in two: never read as another column."""
+    rows = _samples(0.0, 5.0)
+    rows[3] = "0,75,0,0012"
+    with pytest.raises(InputError, match=r"geometry.csv: line 5: 4 cells, the header "
+                       r"has 2; allowed: one value per column of the header, with "
+                       r"'.' as the decimal point"):
+        read_geometry(_write(tmp_path, rows))
+    rows[3] = "0.75,0.0012,"  # an empty cell after the last column: no value
+    assert read_geometry(_write(tmp_path, rows)).pieces[0].height[3] == 0.0012
 
 
 def test_blank_lines_and_extra_columns_are_ignored(tmp_path):
