@@ -39,7 +39,7 @@ from ..config.loader import Scenario
 from ..output.files import check_run_name, check_writable, run_folder
 from ..output.progress import Progress
 from .collection import plan_run
-from .points import PROFILE_MARGIN, grid
+from .points import MEASURED, PROFILE_MARGIN, grid
 from .resources import check_resources, estimate_line
 from .validation import validate
 
@@ -66,6 +66,42 @@ class LinePiece:
     distance: float
 
 
+@dataclass(frozen=True)
+class LineNote:
+    """What a line run left out of a measured geometry, beside its repairs.
+
+    Read like a :class:`~railride.vehicle.track.measured.GeometryEvent`
+    (the same attributes and :meth:`describe`).
+
+    Attributes
+    ----------
+    kind : str
+        "short piece" (a piece too short for a rated run) or "distance"
+        (the geometry shorter than the distance asked for).
+    chainage : float
+        Where it starts [m].
+    length : float
+        How long it is [m]: the piece, or the distance not run.
+    action : str
+        "not run" or "shortened".
+    text : str
+        One sentence for the report.
+    line : str
+        The file line: none ("").
+    """
+
+    kind: str
+    chainage: float
+    length: float
+    action: str
+    text: str
+    line: str = ""
+
+    def describe(self) -> str:
+        """The sentence for the report."""
+        return self.text
+
+
 @dataclass
 class LineSurvey:
     """What a line run found.
@@ -82,8 +118,10 @@ class LineSurvey:
         The worst sections by their largest 0.4-10 Hz maximum.
     comfort : dict
         "time" [s], "chainage" [m] and Cc per point [m/s^2], every second.
-    events : list of str
-        What was repaired or split in a measured geometry.
+    events : list
+        What was repaired, split or left out of a measured geometry:
+        :class:`~railride.vehicle.track.measured.GeometryEvent` and
+        :class:`LineNote` objects, in the order found.
     pieces : list of tuple
         (first chainage, last chainage) of each piece run [m].
     speed : float
@@ -263,8 +301,9 @@ def line_pieces(scenario: Scenario, profiles: bool = True):
     Returns
     -------
     tuple
-        (list of :class:`LinePiece`, list of str: what was repaired, split or
-        left out of a measured geometry).
+        (list of :class:`LinePiece`, list of the geometry's
+        :class:`~railride.vehicle.track.measured.GeometryEvent` and the
+        :class:`LineNote` of what was left out).
     """
     values = scenario.values
     track, run, line = values["track"], values["run"], _line_settings(scenario)
@@ -285,12 +324,14 @@ def line_pieces(scenario: Scenario, profiles: bool = True):
         check_plausible_height(path, worst.chainage, worst.height)
     pieces, left = [], run["distance"]
     rated = point.speed * (run["run_in"] + 5.0) + PROFILE_MARGIN
-    events = [e.describe() for e in geometry.events]
+    events = list(geometry.events)
     for piece in geometry.pieces:
         distance = min(piece.length - PROFILE_MARGIN, left)
         if distance < rated:
-            events.append(f"piece at {piece.start:.1f} m ({piece.length:.1f} m) is "
-                          f"shorter than the {rated:.0f} m a rated run needs; not run")
+            events.append(LineNote(
+                "short piece", piece.start, piece.length, "not run",
+                f"piece at {piece.start:.1f} m ({piece.length:.1f} m) is shorter "
+                f"than the {rated:.0f} m a rated run needs; not run"))
             continue
         # without profiles, the piece's spacing stands in for it (validation)
         profile = WindowedProfile.from_samples(
@@ -309,7 +350,9 @@ def line_pieces(scenario: Scenario, profiles: bool = True):
                  f"geometry holds: {run['distance'] - left:.1f} m of it are run "
                  "(the pieces long enough for a rated run, each up to "
                  f"{PROFILE_MARGIN:g} m before its end)")
-        events.append(short)
+        last = pieces[-1]
+        events.append(LineNote("distance", last.chainage + last.distance, left,
+                               "shortened", short))
         warnings.warn(f"{path}: {short}", RailrideWarning, stacklevel=2)
     return pieces, events
 
@@ -378,8 +421,10 @@ def _survey(scenario: Scenario, out: Path, progress: bool) -> LineSurvey:
     metadata = {"scenario": scenario.name, "speed [m/s]": point.speed,
                 "variant": point.variant, "time_step [s]": run["time_step"],
                 "output_step [s]": run["output_step"], "run_in [s]": run["run_in"],
-                "segment [s]": line["segment"], "spectrum": point.spectrum,
-                "seed": point.seed}
+                "segment [s]": line["segment"],
+                **({} if point.spectrum == MEASURED else {"spectrum": point.spectrum,
+                                                          "seed": point.seed}),
+                "profile": "; ".join(p.profile.description for p in pieces)}
     store = None
     csv_file = None
     last_time = None  # end of the last segment stored [s]
@@ -410,7 +455,7 @@ def _survey(scenario: Scenario, out: Path, progress: bool) -> LineSurvey:
                 if store is None:
                     store = TimeSeriesStore(
                         out / "timeseries.h5", {k: u for k, (u, _) in columns.items()},
-                        {**metadata, "profile": piece.profile.description},
+                        metadata,
                         double=["time", "chainage",
                                 *(f"filtered_{p}" for p in CARBODY_POINTS)])
                 store.append({k: v for k, (_, v) in columns.items()})

@@ -31,10 +31,13 @@ from .collection import Rating, Run, plan_run, simulate_run
 from .resources import DEFAULT_MAX_MEMORY, check_resources, estimate_run
 
 __all__ = ["RunPoint", "grid", "check_point", "run_point", "simulate_point",
-           "PROFILE_MARGIN"]
+           "PROFILE_MARGIN", "MEASURED"]
 
 #: Profile length beyond the distance run [m]: the spline's last sample.
 PROFILE_MARGIN = 1.0
+
+#: The spectrum of a point run on a measured ``profile_file`` (its seed is 0).
+MEASURED = "measured"
 
 
 @dataclass(frozen=True)
@@ -44,9 +47,9 @@ class RunPoint:
     Attributes
     ----------
     spectrum : str
-        Track spectrum name.
+        Track spectrum name; :data:`MEASURED` on a measured profile.
     seed : int
-        Track synthesis seed.
+        Track synthesis seed (0 on a measured profile).
     speed : float
         Running speed [m/s].
     variant : str
@@ -74,6 +77,8 @@ class RunPoint:
         """A file-name-safe identifier of the point."""
         if self.section >= 0:
             return f"section{self.section:03d}_{self.speed * 3.6:.1f}kmh_{self.variant}"
+        if self.spectrum == MEASURED:
+            return f"{MEASURED}_{self.speed * 3.6:.1f}kmh_{self.variant}"
         return (f"{self.spectrum}_seed{self.seed}_{self.speed * 3.6:.1f}kmh_"
                 f"{self.variant}")
 
@@ -99,13 +104,15 @@ class RunPoint:
 def grid(scenario: Scenario) -> list[RunPoint]:
     """Every grid point: spectra x seeds x speeds x variants.
 
-    A test zone's grid is its sections x speeds x variants
-    (:func:`~.test_zone.zone_grid`).
+    On a measured ``profile_file`` the track is the file, spectrum
+    :data:`MEASURED` and seed 0: speeds x variants. A test zone's grid is
+    its sections x speeds x variants (:func:`~.test_zone.zone_grid`).
 
     Raises
     ------
     InputError
-        If the grid lists a point twice.
+        If the grid lists a point twice, or [track] lists several spectra or
+        seeds beside a profile file (which they would not change).
     """
     if scenario.kind == "test-zone":
         from .test_zone import zone_grid
@@ -114,8 +121,17 @@ def grid(scenario: Scenario) -> list[RunPoint]:
     else:
         track, run = scenario.section("track"), scenario.section("run")
         variants = scenario.section("secondary")["variants"]
+        tracks = [(spectrum, seed) for spectrum in track["spectra"]
+                  for seed in track["seeds"]]
+        if track["profile_file"]:
+            if len(tracks) > 1:
+                raise InputError(
+                    f"{scenario.path}: [track] spectra and seeds choose synthesised "
+                    "tracks, and a profile_file replaces the synthesis; allowed: "
+                    "one spectrum and one seed (or neither) beside profile_file")
+            tracks = [(MEASURED, 0)]
         points = [RunPoint(spectrum, seed, speed, variant)
-                  for spectrum in track["spectra"] for seed in track["seeds"]
+                  for spectrum, seed in tracks
                   for speed in run["speeds"] for variant in variants]
     if len({p.key for p in points}) != len(points):
         raise InputError(f"{scenario.path}: the grid lists a point twice "

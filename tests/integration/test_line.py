@@ -218,8 +218,9 @@ def test_a_measured_line_with_a_gap_runs_as_two_pieces(tmp_path):
     (a0, a1), (b0, b1) = survey.pieces
     assert a0 == pytest.approx(12000.0) and b0 == pytest.approx(13650.0)
     assert a1 - a0 + b1 - b0 == pytest.approx(3247.75)
-    assert any("Gap of 50" in e for e in survey.events)
-    assert any("asks for more than the geometry holds" in e for e in survey.events)
+    said = [e.describe() for e in survey.events]
+    assert any("Gap of 50" in e for e in said)
+    assert any("asks for more than the geometry holds" in e for e in said)
     for row in survey.sections:
         centre = 0.5 * (row["chainage_start"] + row["chainage_end"])
         assert a0 - 500 <= centre <= a1 or b0 - 500 <= centre <= b1
