@@ -1,4 +1,4 @@
-"""Frequency-domain fast path: carbody acceleration PSD and rms in milliseconds.
+"""Frequency-domain fast path: carbody acceleration PSD and rms in under a second.
 
 The linear(ised) coach's receptance, wheelbase filtering included
 (:meth:`.VehicleEquations.receptance`), times the temporal
@@ -16,7 +16,7 @@ bogie's apart, consistent with its own response:
   by frequency, and the force it cannot predict (the friction's harmonics,
   ``G_FF - |G_zF|^2 / G_zz``) added as a force input above the rail's band,
   where no linear element responds; iterated to a fixed point
-  (:func:`spectral_consistent`; 2-4 iterations, under half a second);
+  (:func:`spectral_consistent`; 2-4 iterations, 0.3-0.5 s measured);
 - ``"statistical"``: the same record, one k and c fitted to the law's force
   in the mean square (:func:`statistical_consistent`);
 - ``"amplitude"``: the harmonically equivalent Kelvin-Voigt element at the
