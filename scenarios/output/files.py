@@ -209,9 +209,39 @@ def timestamp_run_name() -> str:
 
 
 def resolved_record(scenario: Scenario) -> dict:
-    """The scenario's name, kind and fully resolved values, as plain data."""
-    return {"name": scenario.name, "kind": scenario.kind,
-            "values": thaw(scenario.values)}
+    """The scenario's name, kind and fully resolved values, as plain data.
+
+    A [vehicle] or [element] key left to its parameter set (None in the
+    scenario's values) holds the set's value the run used, SI, and so do a
+    lumped track's layers. [secondary]
+    ``stiffness`` and ``damping`` stay None where they are not given: the
+    linear variant's equivalent element is then derived from the element at
+    ``equivalent_amplitude`` and ``equivalent_frequency``.
+    """
+    from ..config.build import coach_parameters, element_parameters
+
+    values = thaw(scenario.values)
+    used = {}
+    if "vehicle" in values and "element" in values:
+        coach = coach_parameters(scenario.values)
+        used = {"vehicle": coach, "element": coach.mix_element}
+    elif "element" in values:
+        used = {"element": element_parameters(scenario.values["element"])}
+    for name, parameters in used.items():
+        for key, value in values[name].items():
+            held = getattr(parameters, key, None)
+            if value is None and isinstance(held, int | float):
+                values[name][key] = held
+    track = values.get("track", {})
+    if track.get("model") == "lumped":  # the layers of the structure used
+        from ..config.build import track_model
+
+        layers = track_model(scenario.values["track"]).parameters
+        for i in range(layers.layers):
+            for what, field in (("mass", "masses"), ("stiffness", "stiffnesses"),
+                                ("damping", "dampings")):
+                track[f"layer{i + 1}_{what}"] = float(getattr(layers, field)[i])
+    return {"name": scenario.name, "kind": scenario.kind, "values": values}
 
 
 def write_run_record(folder: Path, scenario: Scenario, references,

@@ -81,3 +81,36 @@ def test_bad_choice_and_kind(tmp_path):
         load_scenario(write(tmp_path, GOOD.replace('"t1"', '"a b"')))
     with pytest.raises(ScenarioError, match="sweep_points: 2.5 is not an integer"):
         load_scenario(write(tmp_path, GOOD + "sweep_points = 2.5\n"))
+
+
+def test_resolved_record_holds_the_values_the_run_used(tmp_path, shipped):
+    """resolved.json: a key left to its parameter set holds the set's value.
+
+    The independent values: the published reference coach and element
+    (vehicle/parameters.py, suspension/parameters.py) and the scenario's own
+    override; a rigid track has no layers, a lumped one those of its
+    structure.
+    """
+    from railride.scenarios.output.files import resolved_record
+    from railride.suspension.parameters import DUMITRIU2016_REFERENCE
+    from railride.vehicle.parameters import REFERENCE_COACH
+
+    values = resolved_record(load_scenario(shipped("ride_quality")))["values"]
+    vehicle, element = values["vehicle"], values["element"]
+    assert vehicle["carbody_mass"] == REFERENCE_COACH.carbody_mass == 32000.0
+    assert vehicle["primary_stiffness"] == REFERENCE_COACH.primary_stiffness
+    assert vehicle["mix_elements_per_bogie"] == 2
+    assert element["k_e1"] == DUMITRIU2016_REFERENCE.k_e1 == 660e3
+    assert all(v is not None for v in element.values())
+    assert values["track"]["layer1_mass"] is None  # rigid: no layers
+    assert values["secondary"]["stiffness"] is None  # derived, not given
+    text = shipped("ride_quality").read_text().replace(
+        'parameter_set = "dumitriu2016"', 'parameter_set = "dumitriu2016"\n'
+        'k_e1 = "700 kN/m"').replace('ramp_length = "20 m"',
+                                     'ramp_length = "20 m"\nmodel = "lumped"')
+    values = resolved_record(load_scenario(write(tmp_path, text)))["values"]
+    assert values["element"]["k_e1"] == pytest.approx(700e3)
+    assert values["track"]["layer1_mass"] > 0
+    assert values["element"]["k_e2"] == DUMITRIU2016_REFERENCE.k_e2
+    study = resolved_record(load_scenario(shipped("dumitriu2016_element")))
+    assert study["values"]["element"]["z_2"] == DUMITRIU2016_REFERENCE.z_2
