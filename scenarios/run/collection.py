@@ -228,9 +228,10 @@ class RunCollection(tuple):
         return ax
 
 
-#: Above this a speed is warned about as a likely unit slip [m/s] (600 km/h;
-#: the rail speed record is 574.8 km/h, TGV V150, 2007).
-FASTEST_PLAUSIBLE_SPEED = 600 / 3.6
+#: Above this a speed is warned about as a likely unit slip [m/s] (400 km/h:
+#: passenger trains run at 350 km/h at most; the rail speed record is
+#: 574.8 km/h, TGV V150, 2007). A bare number is m/s: 160 is 576 km/h.
+FASTEST_PLAUSIBLE_SPEED = 400 / 3.6
 
 
 @dataclass(frozen=True)
@@ -278,8 +279,10 @@ def plan_run(speed, distance, time_step, output_step, run_in, limits=None) -> Ru
 
     speed = checked_value("speed", speed, Allowed("m/s"), "run")
     if speed > FASTEST_PLAUSIBLE_SPEED:
-        warnings.warn(f"speed {speed * 3.6:g} km/h is above any railway vehicle's "
-                      "(the rail speed record is 575 km/h); check the unit",
+        warnings.warn(f"speed {speed * 3.6:g} km/h is above any passenger "
+                      "train's (350 km/h at most in service); check the unit (a "
+                      f"bare number is m/s: {speed:g} is {speed * 3.6:g} km/h; "
+                      f"write \"{speed:g} km/h\" for km/h)",
                       RailrideWarning, stacklevel=2)
     distance = checked_value("distance", distance, Allowed("m"), "run")
     run_in = checked_value("run_in", run_in, Allowed("s", minimum_allowed=True), "run")
