@@ -277,15 +277,16 @@ def plan_run(speed, distance, time_step, output_step, run_in, limits=None) -> Ru
     from ...vehicle.ride.evaluation import check_ride_record
     from ...vehicle.run_timing import check_run_timing
 
-    speed = checked_value("speed", speed, Allowed("m/s"), "run")
+    speed = checked_value("speed", speed, Allowed("m/s"), "[run]")
     if speed > FASTEST_PLAUSIBLE_SPEED:
         warnings.warn(f"speed {speed * 3.6:g} km/h is above any passenger "
                       "train's (350 km/h at most in service); check the unit (a "
                       f"bare number is m/s: {speed:g} is {speed * 3.6:g} km/h; "
                       f"write \"{speed:g} km/h\" for km/h)",
                       RailrideWarning, stacklevel=2)
-    distance = checked_value("distance", distance, Allowed("m"), "run")
-    run_in = checked_value("run_in", run_in, Allowed("s", minimum_allowed=True), "run")
+    distance = checked_value("distance", distance, Allowed("m"), "[run]")
+    run_in = checked_value("run_in", run_in, Allowed("s", minimum_allowed=True),
+                           "[run]")
     timing = check_run_timing(speed, time_step, distance / speed, output_step)
     duration = whole_output_steps(distance, speed, timing.output_step)
     check_ride_record(duration, 1.0 / timing.output_step, run_in)

@@ -162,6 +162,7 @@ def parse_quantity(value, unit: str, name: str = "value") -> float:
             if dims != dimension_of(unit):
                 raise UnitError(
                     f"{name}: {value!r} has the wrong kind of unit{expected}"
+                    + _quotient_hint(unit_text, unit)
                 )
             result = number * scale
         else:
@@ -211,6 +212,20 @@ class Allowed:
         if self.maximum is not None:
             rule += f" and < {self.maximum:g}{unit}"
         return rule
+
+
+def _quotient_hint(text: str, unit: str) -> str:
+    """"; did you mean 'km/h'?" where a missing '/' would give the right kind."""
+    if "/" in text:
+        return ""
+    for cut in range(1, len(text)):
+        quotient = f"{text[:cut].strip()}/{text[cut:].strip()}"
+        try:
+            if _parse_unit(quotient)[1] == dimension_of(unit):
+                return f"; did you mean {quotient!r}?"
+        except UnitError:
+            continue
+    return ""
 
 
 def checked_value(name: str, raw, allowed: Allowed, owner: str):

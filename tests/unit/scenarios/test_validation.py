@@ -53,7 +53,7 @@ def one_line_error(capsys, *args):
      "output rate 125 Hz is too low for ride metrics"),
     ({"run": {"run_in": '"-1 s"'}},
      "run_in=-1 s is out of range; allowed: run_in >= 0"),
-    ({"run": {"speeds": '["0 km/h"]'}}, "run speed=0 m/s is out of range"),
+    ({"run": {"speeds": '["0 km/h"]'}}, "[run] speed=0 m/s is out of range"),
     ({"run": {"distance": '"100 m"'}}, "ride metrics need at least 5 s"),
     ({"track": {"band_min": '"200 m"'}}, "wavelength band (200, 150) m is invalid"),
     ({"track": {"band_min": '"0 m"'}}, "wavelength band (0, 150) m is invalid"),
