@@ -163,6 +163,7 @@ def check_profile_memory(samples: float, what: str, change: str,
     InputError
         With the estimate, the limit and what to change.
     """
+    check_limit_above_base(max_memory)
     memory = profile_memory(samples)
     if memory > max_memory:
         raise InputError(
@@ -220,6 +221,23 @@ def _gib(n: float) -> str:
     return f"{n / 2**30:.3g} GiB"
 
 
+def check_limit_above_base(max_memory: int) -> None:
+    """Refuse a memory limit below what railride needs before any run [bytes].
+
+    Raises
+    ------
+    InputError
+        Naming the limit and the floor (the interpreter and the libraries),
+        where nothing a scenario sets would help.
+    """
+    if max_memory < _BASE:
+        raise InputError(
+            f"the memory limit of {_gib(max_memory)} is below the "
+            f"{_gib(_BASE)} any run needs before its own data (the interpreter, "
+            "numpy, scipy, Exudyn, matplotlib); allowed: a limit above that "
+            "(railride run/sweep/validate --max-memory GIB)")
+
+
 def check_resources(estimate: ResourceEstimate, max_memory: int = DEFAULT_MAX_MEMORY,
                     results: str | Path | None = None, what: str = "the run",
                     change: str = "shorten the distance, raise the output_step "
@@ -242,6 +260,7 @@ def check_resources(estimate: ResourceEstimate, max_memory: int = DEFAULT_MAX_ME
     InputError
         With the estimate, the limit and what to change.
     """
+    check_limit_above_base(max_memory)
     if estimate.memory > max_memory:
         raise InputError(
             f"{what} would need about {_gib(estimate.memory)} of memory, above "

@@ -177,8 +177,14 @@ def test_the_memory_limit_can_be_raised(tmp_path, capsys):
     path = write(tmp_path, BASE, run={"distance": '"2000 km"'})
     assert "above the limit of 8 GiB" in one_line_error(capsys, "validate", str(path))
     assert main(["validate", str(path), "--max-memory", "64"]) == 0
-    assert "above the limit of 0.1 GiB" in one_line_error(
-        capsys, "validate", str(write(tmp_path, BASE)), "--max-memory", "0.1")
+    longer = write(tmp_path, BASE, run={"distance": '"50 km"'})
+    assert "above the limit of 0.3 GiB" in one_line_error(
+        capsys, "validate", str(longer), "--max-memory", "0.3")
+    # below what any run needs: said so, not blamed on the scenario
+    err = one_line_error(capsys, "validate", str(write(tmp_path, BASE)),
+                         "--max-memory", "0.1")
+    assert ("the memory limit of 0.1 GiB is below the 0.25 GiB any run needs "
+            "before its own data") in err and "spacing" not in err
 
 
 @pytest.mark.parametrize("name", ["../x", "../../x", "/tmp/x", "..", ".", "a/b"])
