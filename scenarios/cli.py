@@ -369,13 +369,24 @@ def _cmd_validate(args) -> int:
     return 0
 
 
+def _first_sentence(text: str, width: int = 90) -> str:
+    """A description's first sentence, cut at a word to ``width`` characters."""
+    import re
+
+    words = " ".join(text.split())
+    sentence = re.split(r"(?<=[a-z0-9)\]][.;])\s+(?=[A-Z])", words, maxsplit=1)[0]
+    if len(sentence) <= width:
+        return sentence
+    return sentence[:width - 3].rsplit(" ", 1)[0].rstrip(",;:") + "..."
+
+
 def _cmd_list(args) -> int:
     from .config.loader import load_scenario
     for path in _shipped():
         try:
             scenario = load_scenario(path)
-            summary = scenario.section("scenario")["description"].strip().split("\n")[0]
-            print(f"{path.name:<32} {scenario.kind:<16} {summary}")
+            print(f"{path.name:<26} {scenario.kind:<20} "
+                  f"{_first_sentence(scenario.section('scenario')['description'])}")
         except InputError as error:  # a shipped file must load; say so
             print(f"{path.name:<32} INVALID: {error}")
     return 0

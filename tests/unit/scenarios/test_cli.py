@@ -74,6 +74,20 @@ def test_list_and_validate(capsys):
     assert code == 0 and "valid scenario 'dumitriu2016_element'" in out
 
 
+def test_list_shows_each_description_to_its_first_sentence(capsys):
+    code, out, _ = run(capsys, "list")
+    lines = out.splitlines()
+    assert code == 0 and len(lines) == len(cli._shipped())
+    assert all(len(line) <= 26 + 1 + 20 + 1 + 90 for line in lines)
+    assert all(line.endswith((".", "...")) for line in lines)
+    flexible = next(line for line in lines if line.startswith("carbody_flex"))
+    assert flexible.endswith("carbody-flexibility  Reference coach at 160 km/h on "
+                             "ORE B176 low level track.")
+    assert cli._first_sentence("Element of M. Dumitriu (2016). More.") == \
+        "Element of M. Dumitriu (2016)."
+    assert cli._first_sentence("one two three four", width=12) == "one two..."
+
+
 def test_a_folder_of_a_shipped_scenarios_name_is_not_the_scenario(capsys, tmp_path,
                                                                   monkeypatch):
     # `railride run NAME --results .` makes a folder NAME in the working
