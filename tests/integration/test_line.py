@@ -236,6 +236,26 @@ def test_a_measured_line_with_a_gap_runs_as_two_pieces(tmp_path):
     assert len(line_run.line_pieces(scenario)[0]) == 1
 
 
+def test_a_measured_line_reads_an_hdf5_geometry_as_its_csv(tmp_path):
+    h5py = pytest.importorskip("h5py")
+    text = _geometry_file(tmp_path, gap=50.0)
+    table = np.loadtxt(text, delimiter=",", skiprows=1)
+    with h5py.File(tmp_path / "geometry.h5", "w") as file:
+        file["chainage"] = table[:, 0]
+        file["chainage"].attrs["unit"] = "km"
+        file["height"] = table[:, 1]
+        file["height"].attrs["unit"] = "mm"
+    found = {}
+    for name in ("geometry.csv", "geometry.h5"):
+        scenario = railride.load_scenario(line_file(
+            tmp_path, distance="3.2 km", track=f'profile_file = "{name}"'))
+        assert "in 2 piece(s)" in scenario.validate()
+        pieces, events = line_run.line_pieces(scenario, profiles=False)
+        found[name] = ([(p.chainage, p.distance, p.profile) for p in pieces],
+                       [(e.kind, e.chainage, e.length, e.action) for e in events])
+    assert found["geometry.h5"] == found["geometry.csv"]
+
+
 def test_a_solver_failure_names_the_chainage_on_the_line(tmp_path, monkeypatch):
     # The second piece of a measured line (from chainage 13 650 m) fails in
     # its second segment, 20 s in (forced): the message gives the leading

@@ -4,16 +4,17 @@ A recording of a line's vertical geometry (hundreds of km) has defects a
 synthesised profile has not: gaps where the trolley lifted or the file was
 cut, dropouts (empty or ``nan`` heights), the same chainage recorded twice,
 and chainage running backwards where the vehicle reversed or the counter was
-reset. :func:`read_geometry` reads such a CSV file block by block (never the
-whole text at once), bridges or splits at each defect as asked, and returns
-a :class:`MeasuredGeometry`: continuous, uniformly resampled
+reset. :func:`read_geometry` reads such a CSV or HDF5 file block by block
+(never the whole file at once), bridges or splits at each defect as asked,
+and returns a :class:`MeasuredGeometry`: continuous, uniformly resampled
 :class:`GeometryPiece` stretches, each one a :class:`~.profile.TrackProfile`
 on demand, and one :class:`GeometryEvent` for every defect found and what
 was done about it.
 
-The file is the CSV file :func:`~.profile.read_profile_csv` reads, except
+The CSV file is the one :func:`~.profile.read_profile_csv` reads, except
 that the position column may be called "chainage" or "distance", need not
-start at 0 (a kilometre post), and a height may be missing.
+start at 0 (a kilometre post), and a height may be missing; the HDF5 file
+holds the same two columns as datasets (:func:`read_geometry`).
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ import numpy as np
 from ...errors import InputError, UnitError
 from ...inputfile import check_input_file
 from ...units import parse_quantity
-from .profile import MAX_PROFILE_BYTES, TrackProfile
+from .profile import HDF5_SIGNATURE, MAX_PROFILE_BYTES, TrackProfile
 
 __all__ = ["GeometryEvent", "GeometryPiece", "MeasuredGeometry", "read_geometry",
            "EVENT_KINDS", "EVENT_ACTIONS", "CHAINAGE_TOLERANCE", "MIN_PIECE_SAMPLES",
@@ -47,7 +48,9 @@ MIN_PIECE_SAMPLES = 4
 SPACING_ROWS = 10_000
 
 _TOL = CHAINAGE_TOLERANCE
-_ALLOWED_FILE = "a CSV file with columns chainage [m], height [m]"
+_ALLOWED_FILE = ("a CSV file with columns chainage [m], height [m], or an HDF5 "
+                 "file with datasets chainage and height")
+
 _ON_GAP = ("interpolate", "split")
 _REPEATED = ("average", "error")
 _BACKWARDS = ("error", "split", "drop")
@@ -474,9 +477,74 @@ class _Reader:
         steps = steps[steps > _TOL]
         return float(f"{np.median(steps):.10g}")
 
-    def read(self, handle) -> MeasuredGeometry:
-        """Read, repair and resample the whole file, chunk by chunk [m]."""
-        records = self.records(handle)
+    def hdf5_records(self, file):
+        """(chainage [m], height [m] or nan, row) of every row of an HDF5 file.
+
+        The datasets "chainage" (or "distance") and "height", 1-D and of one
+        length, at the root or in a group "geometry", each with an optional
+        attribute "unit" (a length unit, default m); read ``chunk_rows`` rows
+        at a time. ``self.line`` is the row (1-based).
+        """
+        group = file["geometry"] if "geometry" in file else file
+        found = [name for name in ("chainage", "distance") if name in group]
+        if len(found) != 1 or "height" not in group:
+            raise InputError(f"{self.path}: datasets {sorted(group)} in "
+                             f"{group.name!r}; allowed: {_ALLOWED_FILE} (one of "
+                             "chainage or distance)")
+        columns, scales = [], []
+        for name in (found[0], "height"):
+            data = group[name]
+            if not hasattr(data, "shape") or len(data.shape) != 1 or \
+                    data.dtype.kind not in "fiu":
+                raise InputError(f"{self.path}: {data.name!r} is not a 1-D array of "
+                                 f"numbers; allowed: {_ALLOWED_FILE}")
+            unit = data.attrs.get("unit", "m")
+            unit = unit.decode() if isinstance(unit, bytes) else str(unit)
+            try:
+                scales.append(parse_quantity(f"1 {unit}", "m",
+                                             f"{self.path}: {data.name} unit"))
+            except UnitError as error:
+                raise InputError(f"{error}; allowed: a length unit, e.g. 'km', "
+                                 "'mm'") from None
+            columns.append(data)
+        chainage, height = columns
+        if chainage.shape != height.shape:
+            raise InputError(f"{self.path}: {chainage.shape[0]} chainages and "
+                             f"{height.shape[0]} heights; allowed: one height "
+                             "per chainage")
+        if not chainage.shape[0]:
+            raise InputError(f"{self.path}: no rows in {chainage.name!r}; allowed: "
+                             f"{_ALLOWED_FILE}")
+        self.names = (found[0], "height")
+        size = self.options.chunk_rows
+        for start in range(0, chainage.shape[0], size):
+            try:
+                c = np.asarray(chainage[start:start + size], dtype=float) * scales[0]
+                z = np.asarray(height[start:start + size], dtype=float) * scales[1]
+            except OSError as error:  # a chunk that fails its checksum
+                raise InputError(f"{self.path}: rows {start + 1} to "
+                                 f"{start + size} cannot be read ({error}); allowed: "
+                                 "an undamaged file") from None
+            for name, values, rule in ((found[0], c, np.isfinite(c)),
+                                       ("height", z, ~np.isinf(z))):
+                if not rule.all():
+                    row = start + int(np.flatnonzero(~rule)[0]) + 1
+                    self.line = row
+                    value = float(values[row - start - 1])
+                    raise InputError(f"{self.path}: row {row}: {name} {value!r}; "
+                                     "allowed: a finite number" + (
+                                         ", or nan for a dropout" if name == "height"
+                                         else ""))
+            self.rows += c.size
+            for k in range(c.size):
+                self.line = start + k + 1
+                yield float(c[k]), float(z[k]), self.line
+
+    def read(self, records) -> MeasuredGeometry:
+        """Read, repair and resample every record, chunk by chunk [m].
+
+        ``records`` yields (chainage [m], height [m] or nan, line or row).
+        """
         if self.spacing is None:
             head = list(itertools.islice(records, SPACING_ROWS))
             self.spacing = self._estimate_spacing(head)
@@ -663,15 +731,27 @@ def read_geometry(path: str | Path, spacing=None, max_gap="5 m",
                   on_gap: str = "interpolate", repeated: str = "average",
                   backwards: str = "error", chunk_rows: int = 100_000,
                   max_bytes: int = MAX_PROFILE_BYTES) -> MeasuredGeometry:
-    """The measured geometry of a line from a CSV file, read in chunks, repaired.
+    """The measured geometry of a line from a CSV or HDF5 file, read in chunks.
 
-    The header names the columns "chainage" (or "distance") and "height",
-    each with a length unit in brackets or none (metres): "chainage [km]",
-    "height [mm]" are converted to metres. Lines starting with "#" are
-    comments; UTF-8 with or without a byte-order mark. The chainage may start
+    A CSV file's header names the columns "chainage" (or "distance") and
+    "height", each with a length unit in brackets or none (metres):
+    "chainage [km]", "height [mm]" are converted to metres. Lines starting
+    with "#" are comments; UTF-8 with or without a byte-order mark; one value
+    per column of the header, "." the decimal point. The chainage may start
     anywhere; an empty or "nan" height is a dropout. The file is parsed row
     by row and processed ``chunk_rows`` rows at a time: the result does not
     depend on ``chunk_rows``.
+
+    An HDF5 file (told by its signature, whatever its name) holds the same
+    as two 1-D datasets of one length, "chainage" (or "distance") and
+    "height", at the root or in a group "geometry", each with an optional
+    attribute "unit" (a length unit; default m); nan heights are dropouts.
+    It is read ``chunk_rows`` rows at a time, and what a CSV file's line
+    numbers say, its row numbers (from 1) say. Written with h5py::
+
+        with h5py.File("line.h5", "w") as f:
+            f["chainage"] = chainage_km; f["chainage"].attrs["unit"] = "km"
+            f["height"] = height_mm; f["height"].attrs["unit"] = "mm"
 
     Each stretch without a split is resampled on chainage ``start + k *
     spacing`` (``start`` its first good sample) by linear interpolation of
@@ -697,7 +777,7 @@ def read_geometry(path: str | Path, spacing=None, max_gap="5 m",
     Parameters
     ----------
     path : str or pathlib.Path
-        The CSV file.
+        The CSV or HDF5 file.
     spacing : float or str, optional
         Sample spacing of the pieces, > 0 [m] ("0.25 m"); by default the
         median chainage step of the first 10 000 rows (whatever
@@ -730,12 +810,16 @@ def read_geometry(path: str | Path, spacing=None, max_gap="5 m",
         or a unit that is not a length; a cell that is not a number (naming
         the line and the column); a repeated or backwards chainage that is
         refused (naming the line); a file with no good samples or no stretch
-        of 4 samples. Every message is one line and names the file.
+        of 4 samples; an HDF5 file truncated or damaged (a chunk failing its
+        checksum), without the two datasets, or with datasets of other shapes
+        or lengths. Every message is one line and names the file.
     """
     options = _check_options(spacing, max_gap, on_gap, repeated, backwards,
                              chunk_rows)
     path = check_input_file(path, "track geometry", _ALLOWED_FILE, max_bytes)
     reader = _Reader(path, options)
+    if _is_hdf5(path):
+        return _read_hdf5(path, reader)
     try:
         handle = path.open(newline="", encoding="utf-8-sig")
     except OSError as error:
@@ -743,8 +827,30 @@ def read_geometry(path: str | Path, spacing=None, max_gap="5 m",
                          f"{error.strerror}") from None
     try:
         with handle:
-            return reader.read(handle)
+            return reader.read(reader.records(handle))
     except UnicodeDecodeError:
         raise InputError(f"{path}: not a text (UTF-8) file, undecodable bytes "
                          f"after line {reader.line}; allowed: {_ALLOWED_FILE}"
                          ) from None
+
+
+def _is_hdf5(path: Path) -> bool:
+    try:
+        with path.open("rb") as handle:
+            return handle.read(len(HDF5_SIGNATURE)) == HDF5_SIGNATURE
+    except OSError as error:
+        raise InputError(f"{path}: cannot read the track geometry: "
+                         f"{error.strerror}") from None
+
+
+def _read_hdf5(path: Path, reader: _Reader) -> MeasuredGeometry:
+    """An HDF5 geometry file through the CSV file's repairs (rows for lines)."""
+    import h5py
+
+    try:
+        file = h5py.File(path, "r")
+    except OSError as error:
+        raise InputError(f"{path}: not a readable HDF5 file ({error}): truncated "
+                         f"or damaged; allowed: {_ALLOWED_FILE}") from None
+    with file:
+        return reader.read(reader.hdf5_records(file))

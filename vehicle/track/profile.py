@@ -267,6 +267,8 @@ def synthesise(
 
 #: Largest profile file read [bytes]: 300 km at 0.25 m is about 40 MB of CSV.
 MAX_PROFILE_BYTES = 1 << 30
+#: The first bytes of every HDF5 file.
+HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
 
 
 def check_profile_file(path: str | Path, max_bytes: int = MAX_PROFILE_BYTES) -> Path:
@@ -317,8 +319,13 @@ def read_profile_csv(path: str | Path,
         with handle:
             return _parse_profile(path, handle)
     except UnicodeDecodeError:
-        raise InputError(f"{path}: not a text (UTF-8) file; allowed: a CSV file "
-                         "with columns distance [m], height [m]") from None
+        with path.open("rb") as raw:  # HDF5's signature: a line's geometry
+            hdf5 = raw.read(len(HDF5_SIGNATURE)) == HDF5_SIGNATURE
+        raise InputError(f"{path}: not a text (UTF-8) file"
+                         + (", an HDF5 file (a 'line' scenario reads a measured "
+                            "geometry from HDF5)" if hdf5 else "")
+                         + "; allowed: a CSV file with columns distance [m], "
+                         "height [m]") from None
 
 
 def _parse_profile(path: Path, handle) -> TrackProfile:

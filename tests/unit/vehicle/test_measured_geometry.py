@@ -466,3 +466,101 @@ def test_blank_lines_and_extra_columns_are_ignored(tmp_path):
     (piece,) = geometry.pieces
     assert geometry.events == () and piece.height.size == 21
     assert math.isclose(piece.height[3], float(_height(0.75)), rel_tol=1e-15)
+
+
+def _write_hdf5(tmp_path, rows, name="geometry.h5", group=None, units=("m", "m"),
+                scales=(1.0, 1.0)):
+    """The rows (chainage, height or None) as the HDF5 datasets the reader takes."""
+    h5py = pytest.importorskip("h5py")
+    path = tmp_path / name
+    chainage = np.array([r[0] for r in rows]) * scales[0]
+    height = np.array([math.nan if r[1] is None else r[1] for r in rows]) * scales[1]
+    with h5py.File(path, "w") as file:
+        where = file.create_group(group) if group else file
+        for key, values, unit in (("chainage", chainage, units[0]),
+                                  ("height", height, units[1])):
+            where.create_dataset(key, data=values, chunks=(64,), fletcher32=True)
+            if unit is not None:
+                where[key].attrs["unit"] = unit
+    return path
+
+
+@pytest.mark.parametrize("backwards", ["drop", "split"])
+def test_an_hdf5_file_reads_as_the_same_csv_file(tmp_path, backwards):
+    """The second reading of one recording: pieces bit for bit, the same
+    events, their CSV line one after their HDF5 row (the header)."""
+    rows = _every_defect()
+    options = dict(max_gap="2 m", backwards=backwards)
+    text = read_geometry(_write(tmp_path, rows), **options)
+    for group, chunk in ((None, 100_000), ("geometry", 7)):
+        binary = read_geometry(_write_hdf5(tmp_path, rows, group=group,
+                                           units=("m", None)),
+                               chunk_rows=chunk, **options)
+        assert binary.pieces == text.pieces
+        assert [(e.kind, e.chainage, e.length, e.action, e.line + 1)
+                for e in binary.events] == [
+            (e.kind, e.chainage, e.length, e.action, e.line) for e in text.events]
+
+
+def test_an_hdf5_files_units_are_converted(tmp_path):
+    rows = _samples(0.0, 20.0)
+    metres = read_geometry(_write_hdf5(tmp_path, rows))
+    other = read_geometry(_write_hdf5(tmp_path, rows, name="km.h5",
+                                      units=("km", "mm"), scales=(1e-3, 1e3)))
+    (a,), (b,) = metres.pieces, other.pieces
+    assert b.start == pytest.approx(a.start, abs=1e-12)
+    assert b.spacing == a.spacing == 0.25
+    np.testing.assert_allclose(b.height, a.height, rtol=1e-12, atol=1e-18)
+    named = tmp_path / "named.csv"  # told by its signature, not its name
+    named.write_bytes((tmp_path / "km.h5").read_bytes())
+    assert read_geometry(named).pieces == other.pieces
+
+
+def test_a_bad_hdf5_file_is_refused_in_one_line(tmp_path):
+    h5py = pytest.importorskip("h5py")
+    rows = _samples(0.0, 50.0)
+    good = _write_hdf5(tmp_path, rows)
+
+    def refused(path, message):
+        with pytest.raises(InputError, match=message) as error:
+            read_geometry(path, chunk_rows=50)
+        assert "\n" not in str(error.value) and str(path) in str(error.value)
+
+    data = good.read_bytes()
+    cut = tmp_path / "cut.h5"
+    cut.write_bytes(data[:len(data) // 2])
+    refused(cut, "not a readable HDF5 file .*truncated or damaged")
+    # a data chunk damaged: its Fletcher-32 checksum fails, never short data
+    with h5py.File(good, "r") as file:
+        offset = file["height"].id.get_chunk_info(1).byte_offset
+    damaged = bytearray(data)
+    damaged[offset + 8] ^= 0xFF
+    (tmp_path / "damaged.h5").write_bytes(bytes(damaged))
+    refused(tmp_path / "damaged.h5", r"rows 51 to 100 cannot be read")
+
+    def made(name, **datasets):
+        path = tmp_path / name
+        with h5py.File(path, "w") as file:
+            for key, (values, unit) in datasets.items():
+                file[key] = values
+                if unit:
+                    file[key].attrs["unit"] = unit
+        return path
+
+    s = np.array([r[0] for r in rows])
+    z = np.array([r[1] for r in rows])
+    refused(made("none.h5", level=(z, None)), r"datasets \['level'\] in '/'; "
+            "allowed: .*HDF5 file with datasets chainage and height")
+    refused(made("both.h5", chainage=(s, None), distance=(s, None), height=(z, None)),
+            "one of chainage or distance")
+    refused(made("short.h5", chainage=(s, None), height=(z[:-1], None)),
+            "201 chainages and 200 heights; allowed: one height per chainage")
+    refused(made("flat.h5", chainage=(np.stack([s, s]), None), height=(z, None)),
+            "'/chainage' is not a 1-D array of numbers")
+    refused(made("unit.h5", chainage=(s, "s"), height=(z, None)),
+            "/chainage unit.*allowed: a length unit")
+    refused(made("empty.h5", chainage=(s[:0], None), height=(z[:0], None)),
+            "no rows in '/chainage'")
+    s[120] = np.inf
+    refused(made("inf.h5", chainage=(s, None), height=(z, None)),
+            "row 121: chainage inf; allowed: a finite number$")
