@@ -96,7 +96,8 @@ class TimeSeriesStore:
                 else "f4", chunks=(_CHUNK,),
                 compression="gzip", compression_opts=1, shuffle=True,
                 fletcher32=True)
-            data.attrs["unit"] = unit
+            _units(data, unit)
+        _index(group, "time")
         self.samples = 0  # rows in the file
         self._pending = {name: [] for name in self.units}
         self._pending_rows = 0
@@ -170,14 +171,21 @@ class TimeSeriesStore:
         for first in range(start, stop, block):
             yield data[first:min(first + block, stop)]
 
-    def write_arrays(self, group: str, arrays: dict, units: dict) -> None:
-        """Arrays written once (e.g. the section table, Cc(t)), with units."""
+    def write_arrays(self, group: str, arrays: dict, units: dict,
+                     index: str | None = None) -> None:
+        """Arrays written once (e.g. the section table, Cc(t)), with units.
+
+        ``index`` names the array the others are along (a dimension scale:
+        "time", "section").
+        """
         target = self.file.require_group(group)
         for name, values in arrays.items():
             data = target.create_dataset(name, data=np.asarray(values, dtype=float),
                                          compression="gzip", shuffle=True,
                                          fletcher32=True)
-            data.attrs["unit"] = units[name]
+            _units(data, units[name])
+        if index is not None:
+            _index(target, index)
 
     def close(self, complete: bool, interrupted_at: float | None = None) -> None:
         """Mark the file complete (or not) and close it."""
@@ -188,6 +196,27 @@ class TimeSeriesStore:
         if interrupted_at is not None:
             self.file.attrs["interrupted_at"] = float(interrupted_at)
         self.file.close()
+
+
+def _units(data, unit: str) -> None:
+    """A dataset's unit: railride's ``unit``, and CF's ``units`` ("1" for "-")."""
+    data.attrs["unit"] = unit
+    data.attrs["units"] = "1" if unit == "-" else unit
+
+
+def _index(group, name: str) -> None:
+    """Make ``name`` the dimension scale of every dataset of ``group``.
+
+    netCDF readers (xarray with h5netcdf) then see one dimension named after
+    it, with it as the coordinate, instead of a nameless one per dataset.
+    """
+    if name not in group:
+        return
+    scale = group[name]
+    scale.make_scale(name)
+    for other in group.values():
+        if other.name != scale.name:
+            other.dims[0].attach_scale(scale)
 
 
 def read_timeseries(path, columns=None, allow_incomplete: bool = False):

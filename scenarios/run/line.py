@@ -482,9 +482,9 @@ def _survey(scenario: Scenario, out: Path, progress: bool) -> LineSurvey:
         comfort = _comfort(rides, pieces, lead, offsets)
         store.write_arrays("comfort", comfort, {"time": "s", "chainage": "m",
                                                 **dict.fromkeys(CARBODY_POINTS,
-                                                                "m/s^2")})
+                                                                "m/s^2")}, "time")
         store.write_arrays("sections", {k: [r[k] for r in rows] for k in rows[0]},
-                           section_units(rows[0]))
+                           section_units(rows[0]), "section")
     except BaseException:
         if store is not None:
             store.close(complete=False, interrupted_at=last_time)

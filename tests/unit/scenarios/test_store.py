@@ -45,6 +45,31 @@ def test_round_trip_with_units_and_metadata(tmp_path):
         assert handle.attrs["complete"]
 
 
+def test_netcdf_readers_see_time_as_the_dimension_and_cf_units(tmp_path):
+    """Every column is along the dimension scale "time" (xarray with
+    h5netcdf opens the group as one dataset indexed by time); each dataset
+    carries CF's ``units`` beside railride's ``unit``."""
+    path = tmp_path / "t.h5"
+    _write(path)
+    with TimeSeriesStore(tmp_path / "a.h5", {"time": "s"}, {}) as store:
+        store.write_arrays("sections", {"section": [0, 1], "piece": [0, 0],
+                                        "n": [3, 4]},
+                           {"section": "-", "piece": "-", "n": "-"}, "section")
+    with h5py.File(path) as handle:
+        group = handle["timeseries"]
+        assert group["time"].is_scale
+        for name in ("acceleration_centre", "filtered_centre"):
+            (scale,) = group[name].dims[0].values()
+            assert scale.name == "/timeseries/time"
+        assert group["acceleration_centre"].attrs["units"] == "m/s^2"
+    with h5py.File(tmp_path / "a.h5") as handle:
+        sections = handle["sections"]
+        assert sections["section"].is_scale and not sections["piece"].is_scale
+        assert sections["n"].dims[0].values()[0].name == "/sections/section"
+        assert sections["n"].attrs["units"] == "1"  # CF's dimensionless
+    assert read_timeseries(path).shape == (15000, 2)
+
+
 def test_an_incomplete_file_says_so(tmp_path):
     path = tmp_path / "t.h5"
     _write(path, segments=2, complete=False)
