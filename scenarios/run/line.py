@@ -345,15 +345,17 @@ def line_pieces(scenario: Scenario, profiles: bool = True):
     if not pieces:
         raise InputError(f"{path}: no piece of the geometry is long enough for a "
                          f"rated run ({rated:.0f} m)")
-    if left > rated:  # every piece used, and still short of the distance asked
-        short = (f"[run] distance = {run['distance']:g} m asks for more than the "
-                 f"geometry holds: {run['distance'] - left:.1f} m of it are run "
-                 "(the pieces long enough for a rated run, each up to "
-                 f"{PROFILE_MARGIN:g} m before its end)")
+    if left > PROFILE_MARGIN:  # less is run than asked (a file's full length:
+        # its last metre is the spline's margin, never run)
+        short = (f"[run] distance = {run['distance']:g} m asks for more than is run: "
+                 f"{run['distance'] - left:.1f} m (the pieces of the geometry "
+                 f"long enough for a rated run of {rated:.0f} m, each up to "
+                 f"{PROFILE_MARGIN:g} m before its end; a rest shorter than a rated "
+                 "run is not run)")
         last = pieces[-1]
         events.append(LineNote("distance", last.chainage + last.distance, left,
                                "shortened", short))
-        warnings.warn(f"{path}: {short}", RailrideWarning, stacklevel=2)
+        warnings.warn(f"{path}: {short}", RailrideWarning, stacklevel=1)
     return pieces, events
 
 

@@ -94,7 +94,11 @@ def test_sections_hot_spots_and_quality(short_line):
     _, survey = short_line
     rows = survey.sections
     assert [r["section"] for r in rows] == list(range(len(rows)))
-    assert rows[0]["chainage_start"] == 0.0
+    # the first section from where the rating starts: the carbody centre at
+    # the end of the 5-s run-in (the leading wheelset 10.78 m ahead of it)
+    lead = REFERENCE_COACH.wheelset_positions[0]
+    assert rows[0]["chainage_start"] == pytest.approx(-lead + 160 / 3.6 * 5.0)
+    assert rows[0]["chainage_end"] == rows[1]["chainage_start"] == 500.0
     worst = [max(r[f"max_filtered_{p}"] for p in ("centre", "front", "rear"))
              for r in survey.hot_spots]
     assert worst == sorted(worst, reverse=True) and len(worst) == 3
@@ -211,8 +215,8 @@ def test_a_measured_line_with_a_gap_runs_as_two_pieces(tmp_path):
         tmp_path, distance="20 km", track=f'profile_file = "{path.name}"',
         line='max_gap = "5 m"'))
     # 20 km asked of 3.25 km: what is run is said, in a warning and the events
-    short = (r"\[run\] distance = 20000 m asks for more than the geometry holds: "
-             r"3247.8 m of it are run")
+    short = (r"\[run\] distance = 20000 m asks for more than is run: 3247.8 m "
+             r"\(the pieces of the geometry long enough for a rated run of 445 m")
     with pytest.warns(railride.RailrideWarning, match=short):
         survey = scenario.run(tmp_path / "results", "m1")
     (a0, a1), (b0, b1) = survey.pieces
@@ -220,7 +224,7 @@ def test_a_measured_line_with_a_gap_runs_as_two_pieces(tmp_path):
     assert a1 - a0 + b1 - b0 == pytest.approx(3247.75)
     said = [e.describe() for e in survey.events]
     assert any("Gap of 50" in e for e in said)
-    assert any("asks for more than the geometry holds" in e for e in said)
+    assert any("asks for more than is run" in e for e in said)
     for row in survey.sections:
         centre = 0.5 * (row["chainage_start"] + row["chainage_end"])
         assert a0 - 500 <= centre <= a1 or b0 - 500 <= centre <= b1
@@ -254,6 +258,22 @@ def test_a_measured_line_reads_an_hdf5_geometry_as_its_csv(tmp_path):
         found[name] = ([(p.chainage, p.distance, p.profile) for p in pieces],
                        [(e.kind, e.chainage, e.length, e.action) for e in events])
     assert found["geometry.h5"] == found["geometry.csv"]
+
+
+def test_a_rest_too_short_for_a_rated_run_is_said_not_run(tmp_path):
+    """2 km of a 1.6 km + 1.65 km geometry: the 401 m left after the first
+    piece is shorter than a rated run (445 m), so 1598.75 m are run, and the
+    warning says so; the file's whole length asked gives no warning."""
+    path = _geometry_file(tmp_path, gap=50.0)
+    scenario = railride.load_scenario(line_file(
+        tmp_path, distance="2 km", track=f'profile_file = "{path.name}"'))
+    with pytest.warns(railride.RailrideWarning, match="asks for more than is run: "
+                      r"1598.8 m .*a rest shorter than a rated run is not run"):
+        assert "1 line of 1.6 km in 1 piece(s)" in scenario.validate()
+    whole = _geometry_file(tmp_path, gap=0.0)  # 3300 m, its last metre the margin
+    scenario = railride.load_scenario(line_file(
+        tmp_path, distance="3300 m", track=f'profile_file = "{whole.name}"'))
+    assert "1 line of 3.3 km in 1 piece(s)" in scenario.validate()
 
 
 def test_a_solver_failure_names_the_chainage_on_the_line(tmp_path, monkeypatch):

@@ -115,7 +115,9 @@ class SectionRecord:
     index : int
         Section number along the line, from 0 [-].
     start, end : float
-        Chainage of the section's ends [m].
+        Chainage of the stretch of the section the ride covers [m]: its ends,
+        but where the rated record starts (after the run-in) or ends inside
+        it, the carbody centre's chainage there.
     duration : float
         Time the carbody centre spent in it after the run-in [s].
     rms_filtered, max_filtered : dict
@@ -150,12 +152,13 @@ class SectionRecord:
 class _Section:
     """Samples and blocks of a section still open."""
 
-    __slots__ = ("filtered", "blocks", "samples")
+    __slots__ = ("filtered", "blocks", "samples", "first", "last")
 
     def __init__(self, points) -> None:
         self.filtered = {p: [] for p in points}
         self.blocks = {p: [] for p in points}
         self.samples = 0
+        self.first = self.last = -1  # rated sample indices in it (-1: none)
 
 
 class StreamedRide:
@@ -278,10 +281,15 @@ class StreamedRide:
         sections = self._section_of(index)
         for k in np.unique(sections):
             section = self._open(int(k))
-            chosen = values[sections == k]
+            inside = sections == k
+            chosen = values[inside]
             section.filtered[point].append(chosen)
             if point == self.points[0]:
                 section.samples += chosen.size
+                taken = index[inside]
+                if section.first < 0:
+                    section.first = int(taken[0])
+                section.last = int(taken[-1])
 
     def _add_weighted(self, point, weighted) -> None:
         """Weighted samples in order: 5-s blocks and Cc(t) once a second."""
@@ -349,10 +357,14 @@ class StreamedRide:
                 maximum[p] = math.nan
             blocks = section.blocks[p]
             n_mvz[p] = 6.0 * float(np.percentile(blocks, 95)) if blocks else math.nan
-        record = SectionRecord(k, k * self.section_length,
-                               (k + 1) * self.section_length,
-                               section.samples / self.fs, rms, maximum, n_mvz,
-                               len(section.blocks[self.points[0]]))
+        start, end = k * self.section_length, (k + 1) * self.section_length
+        if section.first >= 0:  # cut where the rated record starts or ends in it
+            ds = self.speed / self.fs
+            if section.first == self.start:  # no rated sample before it
+                start = max(start, self.c0 + ds * section.first)
+            end = min(end, self.c0 + ds * (section.last + 1))
+        record = SectionRecord(k, start, end, section.samples / self.fs, rms,
+                               maximum, n_mvz, len(section.blocks[self.points[0]]))
         self.sections.append(record)
         if self.on_section is not None:
             self.on_section(record)

@@ -30,7 +30,7 @@ import numpy as np
 from ...errors import InputError, UnitError
 from ...inputfile import check_input_file
 from ...units import parse_quantity
-from .profile import HDF5_SIGNATURE, MAX_PROFILE_BYTES, TrackProfile
+from .profile import HDF5_SIGNATURE, MAX_PROFILE_BYTES, TrackProfile, check_row_width
 
 __all__ = ["GeometryEvent", "GeometryPiece", "MeasuredGeometry", "read_geometry",
            "EVENT_KINDS", "EVENT_ACTIONS", "CHAINAGE_TOLERANCE", "MIN_PIECE_SAMPLES",
@@ -426,11 +426,7 @@ class _Reader:
     def _record(self, row: list[str]) -> tuple[float, float, int]:
         """One data row: chainage [m], height [m] (nan for a dropout), line."""
         (ci, hi), (cs, hs) = self.columns, self.scales
-        if any(cell.strip() for cell in row[self.width:]):  # 13250,000,-0,1792
-            raise InputError(
-                f"{self.path}: line {self.line}: {len(row)} cells, the header has "
-                f"{self.width}; allowed: one value per column of the header, with "
-                "'.' as the decimal point")
+        check_row_width(self.path, self.line, row, self.width)
         try:
             chainage, cell = float(row[ci]), row[hi].strip()
         except (ValueError, IndexError):

@@ -328,6 +328,19 @@ def read_profile_csv(path: str | Path,
                          "height [m]") from None
 
 
+def check_row_width(path, line: int, row: list[str], width: int) -> None:
+    """Refuse a CSV row with more values than its header has columns.
+
+    A decimal comma (``1,00,-2,927``) splits each number in two: read as
+    columns, it would give other numbers. Empty cells after the last column
+    (a trailing comma) hold no value and pass.
+    """
+    if any(cell.strip() for cell in row[width:]):
+        raise InputError(f"{path}: line {line}: {len(row)} cells, the header has "
+                         f"{width}; allowed: one value per column of the header, "
+                         "with '.' as the decimal point")
+
+
 def _parse_profile(path: Path, handle) -> TrackProfile:
     """The samples of an open profile file, checked (see :func:`read_profile_csv`)."""
     reader = csv.reader(row for row in handle if not row.lstrip().startswith("#"))
@@ -353,6 +366,7 @@ def _parse_profile(path: Path, handle) -> TrackProfile:
                              "distance [m], height [mm]") from None
     values = []
     for line, row in enumerate(reader, start=2):
+        check_row_width(path, line, row, len(raw))
         try:
             values.append((float(row[columns["distance"]]),
                            float(row[columns["height"]])))

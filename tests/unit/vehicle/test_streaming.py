@@ -143,4 +143,16 @@ def test_sections_hold_their_own_samples_and_blocks():
         if mine.size:
             assert record.n_mvz["centre"] == pytest.approx(
                 6 * np.percentile(mine, 95), rel=1e-9)
-        assert record.start == record.index * length
+        # the covered stretch: the section's ends, cut where the rated record
+        # starts (after the run-in) or ends inside it (a sample covers ds)
+        ds = speed / FS
+        covered = np.flatnonzero(inside)
+        cut = chainage[covered[0]] if covered[0] == start else -np.inf
+        assert record.start == pytest.approx(max(record.index * length, cut),
+                                             abs=1e-9)
+        assert record.end == pytest.approx(min((record.index + 1) * length,
+                                               chainage[covered[-1]] + ds), abs=1e-9)
+    first, *_, last = ride.sections
+    assert first.start == pytest.approx(-10.78 + speed * run_in)  # the run-in's end
+    assert last.end == pytest.approx(min((last.index + 1) * length,  # the record's
+                                         -10.78 + speed * a.size / FS))

@@ -163,6 +163,9 @@ def test_measured_profile_roundtrip(tmp_path):
         ("distance,height\n0,0\n1,0\n", "too short, 2 samples"),
         ("distance,height\n0,0\n1,x\n2,0\n3,0\n", "line 3: not two numbers"),
         ("", "empty profile file"),
+        # decimal commas: never read as a flat track of other numbers
+        ("distance,height\n0,00,0,001\n1,00,-2,927\n2,0\n3,0\n",
+         r"line 2: 4 cells, the header has 2; allowed: one value per column"),
     ],
 )
 def test_measured_profile_errors(tmp_path, text, message):
