@@ -388,7 +388,7 @@ def _cmd_list(args) -> int:
             print(f"{path.name:<26} {scenario.kind:<20} "
                   f"{_first_sentence(scenario.section('scenario')['description'])}")
         except InputError as error:  # a shipped file must load; say so
-            print(f"{path.name:<32} INVALID: {error}")
+            print(f"{path.name:<26} INVALID: {error}")
     return 0
 
 

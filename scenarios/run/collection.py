@@ -281,9 +281,7 @@ def plan_run(speed, distance, time_step, output_step, run_in, limits=None) -> Ru
     if speed > FASTEST_PLAUSIBLE_SPEED:
         warnings.warn(f"speed {speed * 3.6:g} km/h is above any passenger "
                       "train's (350 km/h at most in service); check the unit (a "
-                      f"bare number is m/s: {speed:g} is {speed * 3.6:g} km/h; "
-                      f"write \"{speed:g} km/h\" for km/h)",
-                      RailrideWarning, stacklevel=2)
+                      "number without one is m/s)", RailrideWarning, stacklevel=2)
     distance = checked_value("distance", distance, Allowed("m"), "[run]")
     run_in = checked_value("run_in", run_in, Allowed("s", minimum_allowed=True),
                            "[run]")

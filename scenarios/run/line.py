@@ -292,11 +292,12 @@ def _check_line_values(line: Mapping, run: Mapping, speed: float) -> None:
                          ">= 0 m, e.g. \"5 m\"")
 
 
-def line_pieces(scenario: Scenario, profiles: bool = True):
+def line_pieces(scenario: Scenario, profiles: bool = True, warn: bool = True):
     """The pieces of the line a scenario runs, and the geometry's events.
 
     With ``profiles=False`` only the lengths are made (for validation; a
-    measured file is still read, in chunks).
+    measured file is still read, in chunks). ``warn=False`` keeps quiet what
+    the validation before said (implausible heights, a distance cut short).
 
     Returns
     -------
@@ -319,7 +320,7 @@ def line_pieces(scenario: Scenario, profiles: bool = True):
     geometry = read_geometry(path, spacing=None, max_gap=line["max_gap"],
                              on_gap=line["on_gap"], repeated=line["repeated"],
                              backwards=line["backwards"])
-    if geometry.pieces:
+    if geometry.pieces and warn:
         worst = max(geometry.pieces, key=lambda p: float(np.max(np.abs(p.height))))
         check_plausible_height(path, worst.chainage, worst.height)
     pieces, left = [], run["distance"]
@@ -355,7 +356,8 @@ def line_pieces(scenario: Scenario, profiles: bool = True):
         last = pieces[-1]
         events.append(LineNote("distance", last.chainage + last.distance, left,
                                "shortened", short))
-        warnings.warn(f"{path}: {short}", RailrideWarning, stacklevel=1)
+        if warn:
+            warnings.warn(f"{path}: {short}", RailrideWarning, stacklevel=2)
     return pieces, events
 
 
@@ -410,7 +412,7 @@ def _survey(scenario: Scenario, out: Path, progress: bool) -> LineSurvey:
     point = grid(scenario)[0]
     coach = coach_parameters(values)
     secondary = secondary_variant(values["secondary"], point.variant)
-    pieces, events = line_pieces(scenario)
+    pieces, events = line_pieces(scenario, warn=False)  # validated: said
     lead = coach.wheelset_positions[0]
     fs = 1.0 / run["output_step"]
     total = sum(p.distance for p in pieces)

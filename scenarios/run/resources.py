@@ -230,9 +230,9 @@ def check_limit_above_base(max_memory: int) -> None:
         Naming the limit and the floor (the interpreter and the libraries),
         where nothing a scenario sets would help.
     """
-    if max_memory < _BASE:
+    if max_memory <= _BASE:
         raise InputError(
-            f"the memory limit of {_gib(max_memory)} is below the "
+            f"the memory limit of {max_memory / 2**30:.4g} GiB is not above the "
             f"{_gib(_BASE)} any run needs before its own data (the interpreter, "
             "numpy, scipy, Exudyn, matplotlib); allowed: a limit above that "
             "(railride run/sweep/validate --max-memory GIB)")

@@ -333,8 +333,9 @@ def run_sweep(
     """
     if scenario.kind not in SWEPT_KINDS:
         raise InputError(
-            f"a {scenario.kind!r} scenario is not swept: a sweep runs grid points "
-            f"as plain rides and would leave out what a {scenario.kind!r} run adds; "
+            f"a scenario of kind {scenario.kind!r} is not swept: a sweep runs grid "
+            "points as plain rides and would leave out what a run of its kind "
+            "adds; "
             "allowed: a scenario of kind " + ", ".join(repr(k) for k in SWEPT_KINDS)
             + "; run this one with railride run")
     if workers is None:

@@ -161,9 +161,9 @@ def parse_quantity(value, unit: str, name: str = "value") -> float:
                 raise UnitError(f"{name}: {error}{expected}") from None
             if dims != dimension_of(unit):
                 raise UnitError(
-                    f"{name}: {value!r} has the wrong kind of unit{expected}"
-                    + _quotient_hint(unit_text, unit)
-                )
+                    f"{name}: {value!r} has the wrong kind of unit"
+                    + (f" (expected {unit}{_quotient_hint(unit_text, unit)})"
+                       if unit else expected))
             result = number * scale
         else:
             result = number
@@ -215,17 +215,22 @@ class Allowed:
 
 
 def _quotient_hint(text: str, unit: str) -> str:
-    """"; did you mean 'km/h'?" where a missing '/' would give the right kind."""
+    """", as 'km/h' is" where a missing '/' would give the right kind of unit.
+
+    Every such reading is named ("5 mms": 'm/ms' or 'mm/s').
+    """
     if "/" in text:
         return ""
+    found = []
     for cut in range(1, len(text)):
         quotient = f"{text[:cut].strip()}/{text[cut:].strip()}"
         try:
             if _parse_unit(quotient)[1] == dimension_of(unit):
-                return f"; did you mean {quotient!r}?"
+                found.append(repr(quotient))
         except UnitError:
             continue
-    return ""
+    return f", as {' or '.join(found)} {'is' if len(found) == 1 else 'are'}" \
+        if found else ""
 
 
 def checked_value(name: str, raw, allowed: Allowed, owner: str):

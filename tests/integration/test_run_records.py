@@ -200,9 +200,9 @@ def test_implausible_inputs_are_warned_about_in_one_line(small_scenario, tmp_pat
     # a bare number is m/s: [160] meant as km/h is 576 km/h, and said so
     path = small_scenario(speeds="[160]", distance="2 km", name="bare")
     assert main(["validate", str(path)]) == 0
-    assert ('speed 576 km/h is above any passenger train\'s (350 km/h at most in '
-            'service); check the unit (a bare number is m/s: 160 is 576 km/h; '
-            'write "160 km/h" for km/h)') in capsys.readouterr().err
+    assert ("speed 576 km/h is above any passenger train's (350 km/h at most in "
+            "service); check the unit (a number without one is m/s)"
+            ) in capsys.readouterr().err
     _profile(tmp_path / "spike.csv")
     text = (tmp_path / "spike.csv").read_text().splitlines()
     text[200] = "49.75,1000000"

@@ -150,7 +150,8 @@ def test_a_kind_whose_run_adds_to_its_points_is_not_swept(shipped, tmp_path, cap
     assert main(["sweep", shipped, "--results", str(tmp_path / "res")]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "is not swept" in err
-    assert "allowed: a scenario of kind 'ride', 'comparison', 'sweep', 'test-zone'" in err
+    assert ("allowed: a scenario of kind 'ride', 'comparison', 'sweep', "
+            "'test-zone'") in err
     assert "railride run" in err
     assert not (tmp_path / "res").exists()
 

@@ -22,12 +22,13 @@ from __future__ import annotations
 import csv
 import itertools
 import math
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from ...errors import InputError, UnitError
+from ...errors import InputError, RailrideWarning, UnitError
 from ...inputfile import check_input_file
 from ...units import parse_quantity
 from .profile import HDF5_SIGNATURE, MAX_PROFILE_BYTES, TrackProfile, check_row_width
@@ -42,6 +43,8 @@ EVENT_KINDS = ("gap", "nan", "repeated", "backwards")
 EVENT_ACTIONS = ("interpolated", "split", "averaged", "dropped")
 #: Two chainages closer than this are the same [m].
 CHAINAGE_TOLERANCE = 1e-6
+#: Coarsest chainage resolution a binary file's numbers may have unwarned [m].
+CHAINAGE_RESOLUTION = 1e-3
 #: Fewest samples of a piece kept; a shorter one is dropped [-].
 MIN_PIECE_SAMPLES = 4
 #: Rows whose median chainage step is the spacing when none is given [-].
@@ -481,12 +484,21 @@ class _Reader:
         attribute "unit" (a length unit, default m); read ``chunk_rows`` rows
         at a time. ``self.line`` is the row (1-based).
         """
-        group = file["geometry"] if "geometry" in file else file
-        found = [name for name in ("chainage", "distance") if name in group]
+        import h5py
+
+        def names(group) -> list[str]:
+            return [n for n in ("chainage", "distance", "height") if n in group]
+
+        group = file
+        inner = file.get("geometry")
+        if isinstance(inner, h5py.Group) and "height" in inner:
+            group = inner
+        found = [n for n in names(group) if n != "height"]
         if len(found) != 1 or "height" not in group:
-            raise InputError(f"{self.path}: datasets {sorted(group)} in "
-                             f"{group.name!r}; allowed: {_ALLOWED_FILE} (one of "
-                             "chainage or distance)")
+            listed = ", ".join(sorted(group)[:10]) or "none"
+            raise InputError(f"{self.path}: in {group.name!r} the datasets {listed}; "
+                             f"allowed: {_ALLOWED_FILE} (one of chainage or "
+                             "distance), at the root or in a group 'geometry'")
         columns, scales = [], []
         for name in (found[0], "height"):
             data = group[name]
@@ -494,7 +506,9 @@ class _Reader:
                     data.dtype.kind not in "fiu":
                 raise InputError(f"{self.path}: {data.name!r} is not a 1-D array of "
                                  f"numbers; allowed: {_ALLOWED_FILE}")
-            unit = data.attrs.get("unit", "m")
+            unit = data.attrs.get("unit", data.attrs.get("units", "m"))  # or CF's
+            if isinstance(unit, np.ndarray) and unit.size == 1:
+                unit = unit.item()
             unit = unit.decode() if isinstance(unit, bytes) else str(unit)
             try:
                 scales.append(parse_quantity(f"1 {unit}", "m",
@@ -511,6 +525,14 @@ class _Reader:
         if not chainage.shape[0]:
             raise InputError(f"{self.path}: no rows in {chainage.name!r}; allowed: "
                              f"{_ALLOWED_FILE}")
+        if chainage.dtype.kind == "f" and chainage.dtype.itemsize < 8:
+            ends = np.abs(np.asarray([chainage[0], chainage[-1]]))
+            far, step = (scales[0] * float(v) for v in (ends.max(),
+                                                        np.spacing(ends.max())))
+            if step > CHAINAGE_RESOLUTION:
+                warnings.warn(f"{self.path}: chainage stored as {chainage.dtype} "
+                              f"numbers, {step:.3g} m apart at {far:.6g} m; store it "
+                              "as 64-bit floats", RailrideWarning, stacklevel=4)
         self.names = (found[0], "height")
         size = self.options.chunk_rows
         for start in range(0, chainage.shape[0], size):

@@ -39,8 +39,9 @@ def test_parse(text, unit, si):
     [
         ("660 kN", "N/m", r"k: '660 kN' has the wrong kind of unit \(expected N/m\)"),
         ("160 kmh", "m/s", r"k: '160 kmh' has the wrong kind of unit \(expected "
-                           r"m/s\); did you mean 'km/h'\?$"),
-        ("660 kNm", "N/m", r"did you mean 'kN/m'\?$"),
+                           r"m/s, as 'km/h' is\)$"),
+        ("660 kNm", "N/m", r"\(expected N/m, as 'kN/m' is\)$"),
+        ("5 mms", "m/s", r"\(expected m/s, as 'm/ms' or 'mm/s' are\)$"),
         ("160 kg", "m/s", r"\(expected m/s\)$"),  # no quotient of kg is a speed
         ("10 furlong", "m", "k: unknown unit 'furlong'"),
         ("fast", "m/s", "does not start with a number"),

@@ -183,8 +183,12 @@ def test_the_memory_limit_can_be_raised(tmp_path, capsys):
     # below what any run needs: said so, not blamed on the scenario
     err = one_line_error(capsys, "validate", str(write(tmp_path, BASE)),
                          "--max-memory", "0.1")
-    assert ("the memory limit of 0.1 GiB is below the 0.25 GiB any run needs "
+    assert ("the memory limit of 0.1 GiB is not above the 0.25 GiB any run needs "
             "before its own data") in err and "spacing" not in err
+    for limit, shown in (("0.25", "0.25"), ("0.2499", "0.2499")):
+        err = one_line_error(capsys, "validate", str(write(tmp_path, BASE)),
+                             "--max-memory", limit)
+        assert f"the memory limit of {shown} GiB is not above the 0.25 GiB" in err
 
 
 @pytest.mark.parametrize("name", ["../x", "../../x", "/tmp/x", "..", ".", "a/b"])

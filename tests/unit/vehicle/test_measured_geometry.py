@@ -549,7 +549,7 @@ def test_a_bad_hdf5_file_is_refused_in_one_line(tmp_path):
 
     s = np.array([r[0] for r in rows])
     z = np.array([r[1] for r in rows])
-    refused(made("none.h5", level=(z, None)), r"datasets \['level'\] in '/'; "
+    refused(made("none.h5", level=(z, None)), r"in '/' the datasets level; "
             "allowed: .*HDF5 file with datasets chainage and height")
     refused(made("both.h5", chainage=(s, None), distance=(s, None), height=(z, None)),
             "one of chainage or distance")
@@ -564,3 +564,54 @@ def test_a_bad_hdf5_file_is_refused_in_one_line(tmp_path):
     s[120] = np.inf
     refused(made("inf.h5", chainage=(s, None), height=(z, None)),
             "row 121: chainage inf; allowed: a finite number$")
+
+
+def test_hdf5_layouts_the_reader_takes_and_their_limits(tmp_path):
+    """CF's 'units', a unit as a one-element array, root datasets beside a
+    'geometry' group of other things, a 'geometry' dataset: all read or
+    refused in a line; 32-bit chainage too coarse for the line is warned of."""
+    h5py = pytest.importorskip("h5py")
+    import railride
+
+    rows = _samples(0.0, 50.0)
+    s = np.array([r[0] for r in rows])
+    z = np.array([r[1] for r in rows])
+    reference = read_geometry(_write_hdf5(tmp_path, rows))
+
+    def made(name, fill):
+        path = tmp_path / name
+        with h5py.File(path, "w") as file:
+            fill(file)
+        return path
+
+    def cf(file):
+        file["chainage"] = s / 1e3
+        file["chainage"].attrs["units"] = "km"
+        file["height"] = z * 1e3
+        file["height"].attrs["unit"] = np.array(["mm"], dtype=h5py.string_dtype())
+
+    (piece,) = read_geometry(made("cf.h5", cf)).pieces
+    np.testing.assert_allclose(piece.height, reference.pieces[0].height, rtol=1e-12)
+
+    def beside(file):
+        file["chainage"], file["height"] = s, z
+        file.create_group("geometry")["cant"] = z
+
+    assert read_geometry(made("beside.h5", beside)).pieces == reference.pieces
+
+    def dataset(file):
+        file["geometry"] = np.arange(100_000.0)
+
+    with pytest.raises(InputError, match=r"in '/' the datasets geometry; allowed: "
+                       r".* at the root or in a group 'geometry'$") as error:
+        read_geometry(made("dataset.h5", dataset))
+    assert len(str(error.value)) < 400
+
+    far = 300e3 + s  # 300 km in float32: 3 cm between numbers
+
+    def single(file):
+        file["chainage"], file["height"] = far.astype(np.float32), z
+
+    with pytest.warns(railride.RailrideWarning, match=r"chainage stored as float32 "
+                      r"numbers, 0.0312 m apart at 300050 m; store it as 64-bit"):
+        read_geometry(made("single.h5", single), spacing="0.25 m")
