@@ -1,6 +1,6 @@
 """The main job end to end against its own simulation: railride run ride_quality.
 
-Run: python benchmarks/bench_main_job.py [--repeat 5]
+Run: python benchmarks/bench_main_job.py [--repeat 5] [--distance 4 13.4 40]
 
 Each repeat runs ``railride run ride_quality`` in a fresh interpreter, as
 the command line runs it (a helper process beside the solve) and with
@@ -11,11 +11,14 @@ before the helper), interleaved, and times the whole command. The run's
 out) and with the rating (``wall_time``). Prints the medians and the ratio
 of the command to its simulation (the issue's target: 1.5), and the phases
 of one in-process run in this process (imports, simulation, rating, the
-frequency-domain estimate, the files, the figures).
+frequency-domain estimate, the files, the figures). ``--distance`` runs
+copies of the scenario over other lengths of track [km] (the fixed costs,
+imports and figures, weigh less on a longer run; the CSV grows with it).
 """
 
 import argparse
 import json
+import re
 import statistics
 import subprocess
 import sys
@@ -24,10 +27,23 @@ import time
 from pathlib import Path
 
 
-def command(folder: Path, name: str, *options: str) -> tuple[float, float, float]:
+def scenario_file(folder: Path, km: float | None) -> str:
+    """The shipped main job, or a copy of it over ``km`` of track."""
+    if km is None:
+        return "ride_quality"
+    from importlib import resources
+
+    text = (resources.files("railride.scenarios") / "ride_quality.toml").read_text()
+    copy = folder / f"ride_quality_{km:g}km.toml"
+    copy.write_text(re.sub(r'(?m)^distance = "[^"]*"', f'distance = "{km:g} km"', text))
+    return str(copy)
+
+
+def command(folder: Path, name: str, *options: str, file: str = "ride_quality"
+            ) -> tuple[float, float, float]:
     """(command wall time, simulation, simulation and rating) [s]."""
     start = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "railride", "run", "ride_quality",
+    subprocess.run([sys.executable, "-m", "railride", "run", file,
                     "--results", str(folder), "--run", name, "--quiet", *options],
                    check=True, stdout=subprocess.DEVNULL)
     wall = time.perf_counter() - start
@@ -73,20 +89,27 @@ def phases(folder: Path) -> list[tuple[str, float]]:
 def main():
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--distance", type=float, nargs="+", metavar="KM",
+                        help="copies of the scenario over these lengths of "
+                             "track [km] (default: the shipped 4 km)")
     args = parser.parse_args()
     modes = {"helper (the default)": (), "--in-process": ("--in-process",)}
     with tempfile.TemporaryDirectory() as tmp:
-        runs = {mode: [] for mode in modes}
-        for k in range(args.repeat):
-            for mode, options in modes.items():
-                runs[mode].append(command(Path(tmp), f"r{k}-{len(options)}", *options))
-        print(f"railride run ride_quality, medians of {args.repeat} (interleaved):")
-        for mode, rows in runs.items():
-            wall, simulation, rated = (statistics.median(r[i] for r in rows)
-                                       for i in range(3))
-            print(f"  {mode:<22} {wall:5.2f} s; simulation {simulation:.2f} s "
-                  f"(ratio {wall / simulation:.2f}), with the rating {rated:.2f} s "
-                  f"(ratio {wall / rated:.2f})")
+        for d, km in enumerate(args.distance or [None]):
+            file = scenario_file(Path(tmp), km)
+            runs = {mode: [] for mode in modes}
+            for k in range(args.repeat):
+                for mode, options in modes.items():
+                    runs[mode].append(command(Path(tmp), f"d{d}-r{k}-{len(options)}",
+                                              *options, file=file))
+            print(f"railride run ride_quality{'' if km is None else f' over {km:g} km'}"
+                  f", medians of {args.repeat} (interleaved):")
+            for mode, rows in runs.items():
+                wall, simulation, rated = (statistics.median(r[i] for r in rows)
+                                           for i in range(3))
+                print(f"  {mode:<22} {wall:5.2f} s; simulation {simulation:.2f} s "
+                      f"(ratio {wall / simulation:.2f}), with the rating {rated:.2f} s "
+                      f"(ratio {wall / rated:.2f})")
         print("phases of one run in this process [s]:")
         for name, seconds in phases(Path(tmp)):
             print(f"  {name:<40} {seconds:6.2f}")
