@@ -17,7 +17,6 @@ import os
 import sys
 import threading
 import warnings
-from importlib import resources
 from pathlib import Path
 
 from .. import interrupts
@@ -220,7 +219,7 @@ def _cmd_modes(args) -> int:
     from .config.loader import load_scenario
 
     if args.file:
-        scenario = load_scenario(_resolve_file(args.file))
+        scenario = load_scenario(args.file)
         if "vehicle" not in scenario.values:
             raise UsageError(
                 f"{args.file}: a {scenario.kind!r} scenario has no vehicle; "
@@ -292,32 +291,11 @@ def _cmd_modes(args) -> int:
     return 0
 
 
-def _shipped() -> list[Path]:
-    folder = resources.files("railride.scenarios")
-    return sorted(Path(str(p)) for p in folder.iterdir() if p.name.endswith(".toml"))
-
-
-def _resolve_file(name: str) -> Path:
-    """A scenario file by path, else a shipped scenario by name.
-
-    A folder is never a scenario: ``railride run ride_quality --results .``
-    makes a folder ``ride_quality`` here, and the next run of that name is
-    still the shipped scenario's.
-    """
-    path = Path(name)
-    if path.exists() and not path.is_dir():
-        return path
-    for shipped in _shipped():
-        if shipped.name == name or shipped.stem == name:
-            return shipped
-    return path  # the loader reports it missing
-
-
 def _cmd_sweep(args, scenario=None) -> int:
     from .config.loader import load_scenario
     from .run.sweep import run_sweep
 
-    scenario = scenario or load_scenario(_resolve_file(args.file))
+    scenario = scenario or load_scenario(args.file)
     summary = run_sweep(scenario, args.results, args.run,
                         workers=getattr(args, "workers", None),
                         scheduler=getattr(args, "scheduler", None),
@@ -348,7 +326,7 @@ def _max_memory(args) -> int | None:
 
 def _cmd_run(args) -> int:
     from .config.loader import load_scenario
-    scenario = load_scenario(_resolve_file(args.file))
+    scenario = load_scenario(args.file)
     if scenario.kind in ("sweep", "test-zone"):
         return _cmd_sweep(args, scenario)
     from .run import background
@@ -362,7 +340,7 @@ def _cmd_run(args) -> int:
 def _cmd_validate(args) -> int:
     from .config.loader import load_scenario
 
-    scenario = load_scenario(_resolve_file(args.file))
+    scenario = load_scenario(args.file)
     checked = scenario.validate(_max_memory(args))
     print(f"{scenario.path}: valid scenario {scenario.name!r} "
           f"of kind {scenario.kind!r}, {checked}")
@@ -381,8 +359,9 @@ def _first_sentence(text: str, width: int = 90) -> str:
 
 
 def _cmd_list(args) -> int:
-    from .config.loader import load_scenario
-    for path in _shipped():
+    from .config.loader import load_scenario, shipped_scenarios
+
+    for path in shipped_scenarios():
         try:
             scenario = load_scenario(path)
             print(f"{path.name:<26} {scenario.kind:<20} "

@@ -318,13 +318,39 @@ def _merge_carbody_modes(section: dict, path, text: str) -> None:
     section["carbody_modes_data"] = carbody_data(carbody)
 
 
+def shipped_scenarios() -> list[Path]:
+    """The scenario files shipped with railride, by name."""
+    from importlib import resources
+
+    folder = resources.files("railride.scenarios")
+    return sorted(Path(str(p)) for p in folder.iterdir() if p.name.endswith(".toml"))
+
+
+def scenario_file(name: str | Path) -> Path:
+    """A scenario file by path, else a shipped scenario by name.
+
+    ``"ride_quality"`` or ``"ride_quality.toml"`` is the shipped file unless
+    a file of that name is here. A folder is never a scenario: ``railride run
+    ride_quality --results .`` makes a folder ``ride_quality`` here, and the
+    next run of that name is still the shipped scenario's.
+    """
+    path = Path(name)
+    if path.exists() and not path.is_dir():
+        return path
+    for shipped in shipped_scenarios():
+        if str(name) in (shipped.name, shipped.stem):
+            return shipped
+    return path  # the loader reports it missing
+
+
 def load_scenario(path: str | Path) -> Scenario:
     """Read, check and resolve a scenario file.
 
     Parameters
     ----------
     path : str or pathlib.Path
-        TOML scenario file.
+        TOML scenario file, or the name of a shipped one (``"ride_quality"``,
+        :func:`scenario_file`).
 
     Raises
     ------
@@ -333,7 +359,7 @@ def load_scenario(path: str | Path) -> Scenario:
         folder), larger than :data:`MAX_SCENARIO_BYTES`, malformed (the
         message names the line) or does not fit its kind's schema.
     """
-    path = Path(path)
+    path = scenario_file(path)
     try:
         # stat before open: opening a pipe would wait for a writer
         if not stat.S_ISREG(os.stat(path).st_mode):
@@ -342,7 +368,10 @@ def load_scenario(path: str | Path) -> Scenario:
         with path.open("rb") as handle:
             data = handle.read(MAX_SCENARIO_BYTES + 1)
     except FileNotFoundError:
-        raise ScenarioError(f"{path}: no such scenario file") from None
+        names = ", ".join(p.stem for p in shipped_scenarios())
+        raise ScenarioError(f"{path}: no such scenario file; allowed: a TOML "
+                            f"scenario file, or a shipped one by name ({names})"
+                            ) from None
     except OSError as error:
         raise ScenarioError(f"{path}: cannot read: {error.strerror or error}") \
             from None

@@ -5,6 +5,7 @@ import pytest
 from railride import errors as railride_errors
 from railride.scenarios import cli
 from railride.scenarios.cli import main
+from railride.scenarios.config.loader import shipped_scenarios
 
 
 def run(capsys, *args):
@@ -77,7 +78,7 @@ def test_list_and_validate(capsys):
 def test_list_shows_each_description_to_its_first_sentence(capsys):
     code, out, _ = run(capsys, "list")
     lines = out.splitlines()
-    assert code == 0 and len(lines) == len(cli._shipped())
+    assert code == 0 and len(lines) == len(shipped_scenarios())
     assert all(len(line) <= 26 + 1 + 20 + 1 + 90 for line in lines)
     assert all(line.endswith((".", "...")) for line in lines)
     flexible = next(line for line in lines if line.startswith("carbody_flex"))
@@ -141,4 +142,7 @@ def test_python_m_railride_is_the_command(tmp_path):
     done = subprocess.run([sys.executable, "-m", "railride", "run", "nope.toml"],
                           capture_output=True, text=True, cwd=tmp_path)
     assert done.returncode == 2
-    assert done.stderr == "railride: error: nope.toml: no such scenario file\n"
+    assert done.stderr.startswith("railride: error: nope.toml: no such scenario "
+                                  "file; allowed: a TOML scenario file, or a "
+                                  "shipped one by name (carbody_flexibility, ")
+    assert done.stderr.count("\n") == 1

@@ -22,6 +22,11 @@ def write(tmp_path, text):
     return path
 
 
+def test_a_shipped_scenario_loads_by_name_as_on_the_command_line(shipped):
+    for name in ("ride_quality", "ride_quality.toml"):
+        assert load_scenario(name).path == shipped("ride_quality")
+
+
 def test_shipped_element_scenario_loads(shipped):
     s = load_scenario(shipped("dumitriu2016_element"))
     assert s.kind == "element-study"
