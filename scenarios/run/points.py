@@ -177,7 +177,15 @@ def check_point(values: Mapping, point: RunPoint, base_dir=None,
     secondary = secondary_variant(values["secondary"], point.variant)
     if secondary.is_linear:
         secondary.kelvin_voigt(coach)  # a friction-dominated element has none
-    wheel_defects(values, coach)
+    for flat in wheel_defects(values, coach):  # met at least once in the run
+        lead, own = coach.wheelset_positions[0], coach.wheelset_positions[
+            flat.wheelset - 1]
+        reach = values["run"]["distance"] - (lead - own)
+        if flat.first_contact >= reach:
+            raise InputError(
+                f"[vehicle] flat_position = {flat.first_contact:g} m is never met: "
+                f"wheelset {flat.wheelset} runs to {reach:g} m; allowed: a position "
+                "within the run")
     check_floor_positions(coach, values["run"]["floor_positions"],
                           "[run] floor_positions position")
     limits = values["limits"]

@@ -132,7 +132,14 @@ class TrackLoading:
 
 
 def _low_pass(signal, sample_rate, cutoff, zero_phase):
-    from scipy.signal import butter, sosfilt, sosfiltfilt
+    """Low-pass each row of ``signal`` [its unit].
+
+    A causal filter starts at rest at the first value (a run starts in
+    static equilibrium), so a steady load comes out unchanged instead of
+    with the filter's step response (an overshoot of about 11 % for the
+    4th-order Butterworth).
+    """
+    from scipy.signal import butter, sosfilt, sosfilt_zi, sosfiltfilt
 
     if not 0 < cutoff < sample_rate / 2:
         raise InputError(f"low-pass cut-off {cutoff:g} Hz is invalid at "
@@ -140,7 +147,11 @@ def _low_pass(signal, sample_rate, cutoff, zero_phase):
                          f"{sample_rate / 2:g} Hz")
     if zero_phase:
         return sosfiltfilt(butter(2, cutoff, fs=sample_rate, output="sos"), signal)
-    return sosfilt(butter(4, cutoff, fs=sample_rate, output="sos"), signal)
+    sos = butter(4, cutoff, fs=sample_rate, output="sos")
+    signal = np.asarray(signal, dtype=float)
+    rest = sosfilt_zi(sos)[:, *([None] * (signal.ndim - 1)), :] \
+        * signal[..., :1][None]
+    return sosfilt(sos, signal, zi=rest)[0]
 
 
 def q_filtered(response):

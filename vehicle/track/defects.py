@@ -118,8 +118,9 @@ class WheelFlat:
     Raises
     ------
     InputError
-        For a length that is not positive or longer than the circumference,
-        a negative depth, or a wheelset outside 1-4.
+        For a length that is not positive or not shorter than the wheel's
+        diameter (a chord), a depth that is negative or not below the
+        radius, or a wheelset outside 1-4.
     """
 
     length: float
@@ -129,13 +130,15 @@ class WheelFlat:
     first_contact: float = 0.0
 
     def __post_init__(self) -> None:
-        circumference = 2 * math.pi * self.wheel_radius
-        if not (math.isfinite(self.length) and 0 < self.length < circumference):
+        diameter = 2 * self.wheel_radius  # a flat is a chord of the wheel
+        if not (math.isfinite(self.length) and 0 < self.length < diameter):
             raise InputError(f"wheel flat length={self.length!r} m is invalid; "
-                             f"allowed: 0 < length < 2 pi R = {circumference:.3f} m")
-        if not (math.isfinite(self.depth) and self.depth >= 0):
+                             f"allowed: 0 < length < 2 R = {diameter:.3f} m (a chord "
+                             "of the wheel)")
+        if not (math.isfinite(self.depth) and 0 <= self.depth < self.wheel_radius):
             raise InputError(f"wheel flat depth={self.depth!r} m is invalid; allowed: "
-                             ">= 0 m (0: l^2 / (8 R))")
+                             f">= 0 m and below R = {self.wheel_radius:.3f} m "
+                             "(0: l^2 / (8 R))")
         if self.wheelset not in (1, 2, 3, 4):
             raise InputError(f"wheel flat wheelset={self.wheelset!r} is invalid; "
                              "allowed: 1 (leading) to 4")

@@ -127,7 +127,18 @@ LOADING = {
     ({"vehicle": {"flat_length": '"40 mm"', "flat_depth": '"-1 mm"'}},
      "[vehicle] flat_depth=-0.001 m is invalid; allowed: >= 0 m"),
     ({"vehicle": {"flat_length": '"4 m"'}},
-     "[vehicle] flat_length=4.0 m is invalid; allowed: 0 < length < 2 pi R"),
+     "[vehicle] flat_length=4.0 m is invalid; allowed: 0 < length < 2 R"),
+    ({"vehicle": {"flat_length": '"2 m"'}},  # shorter than 2 pi R, not a chord
+     "[vehicle] flat_length=2.0 m is invalid; allowed: 0 < length < 2 R = 0.920 m "
+     "(a chord of the wheel)"),
+    ({"vehicle": {"flat_length": '"40 mm"', "flat_depth": '"0.5 m"'}},
+     "[vehicle] flat_depth=0.5 m is invalid; allowed: >= 0 m and below R = 0.460 m"),
+    ({"vehicle": {"flat_length": '"40 mm"', "flat_position": '"600 m"'}},
+     "[vehicle] flat_position = 600 m is never met: wheelset 1 runs to 150 m"),
+    # wheelset 3 runs 19 m behind the leading one (10.78 + 8.22 m)
+    ({"vehicle": {"flat_length": '"40 mm"', "flat_position": '"140 m"',
+                  "flat_wheelset": "3"}},
+     "[vehicle] flat_position = 140 m is never met: wheelset 3 runs to 131 m"),
     ({"vehicle": {"flat_length": '"40 mm"', "flat_wheelset": "7"}},
      "[vehicle] flat_wheelset=7 is invalid; allowed: 1 (leading) to 4"),
     ({"limits": {"bump_stop_clearance": '"-1 mm"'}},

@@ -162,6 +162,16 @@ def test_q_statistics_of_a_known_signal():
     assert loading.contact_loss_time["wheelset1"] == 0.0
 
 
+def test_a_steady_load_rated_from_t_0_is_its_own_quantile():
+    # A run starts in static equilibrium: rated without a run-in, a steady
+    # Q0 is its own 20 Hz 99.85 % quantile. The causal filter started from
+    # zero gave its step response instead, 59.6 kN for 54.5 kN (+9 %).
+    q0 = 54.5e3
+    loading = evaluate_track_loading(_response(np.full(8000, q0)), run_in=0.0)
+    assert loading.q_p9985["wheelset1"] == pytest.approx(q0, rel=1e-12)
+    assert loading.q_max["wheelset1"] == pytest.approx(q0, rel=1e-12)
+
+
 def test_contact_loss_is_timed_and_counted():
     # three 10 ms lifts of the wheel
     fs = 4000.0
