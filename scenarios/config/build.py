@@ -131,16 +131,19 @@ def coach_parameters(values: Mapping) -> CoachParameters:
                         **overrides)
 
 
+#: The [track] keys ``layer<N>_<suffix>`` of a lumped track and the fields of
+#: :class:`~railride.vehicle.track.structure.TrackParameters` they set.
+LAYER_KEYS = (("mass", "masses"), ("stiffness", "stiffnesses"), ("damping", "dampings"))
+
+
 def track_model(track: Mapping) -> TrackModel:
     """The track model of a resolved [track] section, overrides applied."""
     if track["model"] != "lumped":
         return TrackModel(track["model"])
     base = track_parameter_set(track["structure"])
-    values = {what: list(getattr(base, what))
-              for what in ("masses", "stiffnesses", "dampings")}
+    values = {field: list(getattr(base, field)) for _, field in LAYER_KEYS}
     for i in range(3):
-        for what, field in (("mass", "masses"), ("stiffness", "stiffnesses"),
-                            ("damping", "dampings")):
+        for what, field in LAYER_KEYS:
             value = track.get(f"layer{i + 1}_{what}")
             if value is None:
                 continue

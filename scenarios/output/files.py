@@ -213,12 +213,17 @@ def resolved_record(scenario: Scenario) -> dict:
 
     A [vehicle] or [element] key left to its parameter set (None in the
     scenario's values) holds the set's value the run used, SI, and so do a
-    lumped track's layers. [secondary]
-    ``stiffness`` and ``damping`` stay None where they are not given: the
-    linear variant's equivalent element is then derived from the element at
-    ``equivalent_amplitude`` and ``equivalent_frequency``.
+    lumped track's layers. [secondary] ``stiffness`` and ``damping`` stay
+    None where they are not given: the linear variant's equivalent element
+    is then derived from the element at ``equivalent_amplitude`` and
+    ``equivalent_frequency``.
     """
-    from ..config.build import coach_parameters, element_parameters
+    from ..config.build import (
+        LAYER_KEYS,
+        coach_parameters,
+        element_parameters,
+        track_model,
+    )
 
     values = thaw(scenario.values)
     used = {}
@@ -234,12 +239,9 @@ def resolved_record(scenario: Scenario) -> dict:
                 values[name][key] = held
     track = values.get("track", {})
     if track.get("model") == "lumped":  # the layers of the structure used
-        from ..config.build import track_model
-
         layers = track_model(scenario.values["track"]).parameters
         for i in range(layers.layers):
-            for what, field in (("mass", "masses"), ("stiffness", "stiffnesses"),
-                                ("damping", "dampings")):
+            for what, field in LAYER_KEYS:
                 track[f"layer{i + 1}_{what}"] = float(getattr(layers, field)[i])
     return {"name": scenario.name, "kind": scenario.kind, "values": values}
 

@@ -178,9 +178,9 @@ def check_point(values: Mapping, point: RunPoint, base_dir=None,
     if secondary.is_linear:
         secondary.kelvin_voigt(coach)  # a friction-dominated element has none
     for flat in wheel_defects(values, coach):  # met at least once in the run
-        lead, own = coach.wheelset_positions[0], coach.wheelset_positions[
-            flat.wheelset - 1]
-        reach = values["run"]["distance"] - (lead - own)
+        positions = coach.wheelset_positions  # it starts this far behind the lead
+        reach = values["run"]["distance"] - (positions[0]
+                                             - positions[flat.wheelset - 1])
         if flat.first_contact >= reach:
             raise InputError(
                 f"[vehicle] flat_position = {flat.first_contact:g} m is never met: "

@@ -31,7 +31,13 @@ import numpy as np
 from ...errors import InputError, RailrideWarning, UnitError
 from ...inputfile import check_input_file
 from ...units import parse_quantity
-from .profile import HDF5_SIGNATURE, MAX_PROFILE_BYTES, TrackProfile, check_row_width
+from .profile import (
+    MAX_PROFILE_BYTES,
+    TrackProfile,
+    check_row_width,
+    is_hdf5,
+    length_scale,
+)
 
 __all__ = ["GeometryEvent", "GeometryPiece", "MeasuredGeometry", "read_geometry",
            "EVENT_KINDS", "EVENT_ACTIONS", "CHAINAGE_TOLERANCE", "MIN_PIECE_SAMPLES",
@@ -415,12 +421,9 @@ class _Reader:
             index = names.index(name)
             _, bracket, unit = row[index].partition("[")
             unit = unit.split("]")[0].strip() if bracket else "m"
-            try:
-                scales.append(parse_quantity(f"1 {unit}", "m",
-                                             f"{where}: column {name}"))
-            except UnitError as error:
-                raise InputError(f"{error}; allowed: a length unit in brackets, "
-                                 "e.g. chainage [km], height [mm]") from None
+            scales.append(length_scale(unit, f"{where}: column {name}", "a length "
+                                       "unit in brackets, e.g. chainage [km], "
+                                       "height [mm]"))
             columns.append(index)
         self.columns, self.scales = tuple(columns), tuple(scales)
         self.names = (found[0], "height")
@@ -486,14 +489,11 @@ class _Reader:
         """
         import h5py
 
-        def names(group) -> list[str]:
-            return [n for n in ("chainage", "distance", "height") if n in group]
-
         group = file
         inner = file.get("geometry")
         if isinstance(inner, h5py.Group) and "height" in inner:
             group = inner
-        found = [n for n in names(group) if n != "height"]
+        found = [n for n in ("chainage", "distance") if n in group]
         if len(found) != 1 or "height" not in group:
             listed = ", ".join(sorted(group)[:10]) or "none"
             raise InputError(f"{self.path}: in {group.name!r} the datasets {listed}; "
@@ -510,12 +510,8 @@ class _Reader:
             if isinstance(unit, np.ndarray) and unit.size == 1:
                 unit = unit.item()
             unit = unit.decode() if isinstance(unit, bytes) else str(unit)
-            try:
-                scales.append(parse_quantity(f"1 {unit}", "m",
-                                             f"{self.path}: {data.name} unit"))
-            except UnitError as error:
-                raise InputError(f"{error}; allowed: a length unit, e.g. 'km', "
-                                 "'mm'") from None
+            scales.append(length_scale(unit, f"{self.path}: {data.name} unit",
+                                       "a length unit, e.g. 'km', 'mm'"))
             columns.append(data)
         chainage, height = columns
         if chainage.shape != height.shape:
@@ -836,13 +832,14 @@ def read_geometry(path: str | Path, spacing=None, max_gap="5 m",
                              chunk_rows)
     path = check_input_file(path, "track geometry", _ALLOWED_FILE, max_bytes)
     reader = _Reader(path, options)
-    if _is_hdf5(path):
-        return _read_hdf5(path, reader)
     try:
-        handle = path.open(newline="", encoding="utf-8-sig")
+        hdf5 = is_hdf5(path)
+        handle = None if hdf5 else path.open(newline="", encoding="utf-8-sig")
     except OSError as error:
         raise InputError(f"{path}: cannot read the track geometry: "
                          f"{error.strerror}") from None
+    if hdf5:
+        return _read_hdf5(path, reader)
     try:
         with handle:
             return reader.read(reader.records(handle))
@@ -850,15 +847,6 @@ def read_geometry(path: str | Path, spacing=None, max_gap="5 m",
         raise InputError(f"{path}: not a text (UTF-8) file, undecodable bytes "
                          f"after line {reader.line}; allowed: {_ALLOWED_FILE}"
                          ) from None
-
-
-def _is_hdf5(path: Path) -> bool:
-    try:
-        with path.open("rb") as handle:
-            return handle.read(len(HDF5_SIGNATURE)) == HDF5_SIGNATURE
-    except OSError as error:
-        raise InputError(f"{path}: cannot read the track geometry: "
-                         f"{error.strerror}") from None
 
 
 def _read_hdf5(path: Path, reader: _Reader) -> MeasuredGeometry:

@@ -319,13 +319,32 @@ def read_profile_csv(path: str | Path,
         with handle:
             return _parse_profile(path, handle)
     except UnicodeDecodeError:
-        with path.open("rb") as raw:  # HDF5's signature: a line's geometry
-            hdf5 = raw.read(len(HDF5_SIGNATURE)) == HDF5_SIGNATURE
         raise InputError(f"{path}: not a text (UTF-8) file"
                          + (", an HDF5 file (a 'line' scenario reads a measured "
-                            "geometry from HDF5)" if hdf5 else "")
+                            "geometry from HDF5)" if is_hdf5(path) else "")
                          + "; allowed: a CSV file with columns distance [m], "
                          "height [m]") from None
+
+
+def is_hdf5(path: Path) -> bool:
+    """Whether a file starts with HDF5's signature (OSError if unreadable)."""
+    with path.open("rb") as raw:
+        return raw.read(len(HDF5_SIGNATURE)) == HDF5_SIGNATURE
+
+
+def length_scale(unit: str, where: str, example: str) -> float:
+    """Metres in one ``unit`` of a file's column [m].
+
+    Raises
+    ------
+    InputError
+        Naming ``where`` and, as allowed, ``example``, for a unit that is
+        unknown or not a length.
+    """
+    try:
+        return parse_quantity(f"1 {unit}", "m", where)
+    except UnitError as error:
+        raise InputError(f"{error}; allowed: {example}") from None
 
 
 def check_row_width(path, line: int, row: list[str], width: int) -> None:
@@ -359,11 +378,9 @@ def _parse_profile(path: Path, handle) -> TrackProfile:
         columns[name] = header.index(name)
         _, bracket, unit = raw[columns[name]].partition("[")
         unit = unit.split("]")[0].strip() if bracket else "m"
-        try:  # "distance [km]", "height [mm]": converted to metres
-            scales[name] = parse_quantity(f"1 {unit}", "m", f"{path}: column {name}")
-        except UnitError as error:
-            raise InputError(f"{error}; allowed: a length unit in brackets, e.g. "
-                             "distance [m], height [mm]") from None
+        # "distance [km]", "height [mm]": converted to metres
+        scales[name] = length_scale(unit, f"{path}: column {name}", "a length unit "
+                                    "in brackets, e.g. distance [m], height [mm]")
     values = []
     for line, row in enumerate(reader, start=2):
         check_row_width(path, line, row, len(raw))
