@@ -94,7 +94,8 @@ def write_line(out: Path, scenario, survey) -> None:
         # the first few in full; every one counted, and listed in the CSV
         "events": [e.describe() for e in survey.events[:EVENTS_LISTED]],
         "events_total": len(repairs),
-        "events_by_kind": _counts(repairs),
+        "events_by_kind": {f"{kind} {action}": n
+                           for (kind, action), n in _counts(survey.events)},
         "events_file": REPAIRS_FILE if repairs else None,
         "sections": len(survey.sections),
         # a section without a 5-s block has no N_MVZ: null, not a bare NaN
@@ -143,10 +144,9 @@ def repair_rows(events) -> list[dict]:
     return [_repair(e) for e in events]
 
 
-def _counts(repairs: list[dict]) -> dict:
-    """How many repairs of each kind and action, most frequent first."""
-    counted = Counter(f"{r['kind']} {r['action']}".strip() for r in repairs)
-    return dict(counted.most_common())
+def _counts(events) -> list[tuple[tuple[str, str], int]]:
+    """How many repairs of each (kind, action), most frequent first."""
+    return Counter((e.kind, e.action) for e in events).most_common()
 
 
 # ---------------------------------------------------------------------------
@@ -457,12 +457,9 @@ def _repairs_text(survey) -> list[str]:
     events = survey.events
     if not events:
         return []
-    repairs = repair_rows(events)
     lines = ["## The geometry as measured", "",
              "| defect | action | events |", "|---|---|---|"]
-    counted = Counter((r["kind"], r["action"]) for r in repairs)
-    for (kind, action), n in counted.most_common():
-        lines.append(f"| {kind} | {action or '-'} | {n} |")
+    lines += [f"| {kind} | {action} | {n} |" for (kind, action), n in _counts(events)]
     listed = min(len(events), EVENTS_LISTED)
     if listed < len(events):
         lines += ["", f"The first {listed} of {len(events)}, in the order found; "
