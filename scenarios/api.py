@@ -313,7 +313,7 @@ def modes(coach: CoachParameters | str | None = None,
 
 def fit(records, fixed: Mapping | None = None, method: str = "auto",
         starts: int = 12, bootstrap: int = 200, seed: int = 0,
-        tolerance: float = 0.01, output=None):
+        tolerance: float = 0.01, output=None, start: str = "auto"):
     """Identify the mix element's six parameters from test-rig records.
 
     Parameters
@@ -334,6 +334,10 @@ def fit(records, fixed: Mapping | None = None, method: str = "auto",
         later cycles' (and its D within this much) [-].
     output : str or path, optional
         Write the fitted element file here (refused if it exists).
+    start : {"auto", "rest", "cycling"}
+        The element's state as each record starts, for the time-domain
+        stage: at rest, cycling (the rig ran before it recorded), or the one
+        that fits each record's dropped cycles better.
 
     Returns
     -------
@@ -373,7 +377,7 @@ def fit(records, fixed: Mapping | None = None, method: str = "auto",
     if output is not None and os.path.lexists(output):
         raise InputError(f"output {output} exists already; allowed: a new file")
     result = identify(tests, values, method, starts=starts, bootstrap=bootstrap,
-                      seed=seed, tolerance=tolerance)
+                      seed=seed, tolerance=tolerance, start=start)
     if output is not None:
         from ..suspension.element_file import write_element_file
         from .run.fit import element_comments

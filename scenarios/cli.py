@@ -94,7 +94,7 @@ def _cmd_fit(args) -> int:
 
     tests = fit_tests(args.records, args.tolerance)
     result = identify(tests, fixed, args.method, starts=args.starts,
-                      bootstrap=args.bootstrap, seed=args.seed,
+                      bootstrap=args.bootstrap, seed=args.seed, start=args.start,
                       progress=None if args.quiet or args.json else
                       lambda m: print(f"fit: {m}", file=sys.stderr))
     warn_about(result)
@@ -458,6 +458,10 @@ def build_parser() -> argparse.ArgumentParser:
     fit.add_argument("--method", choices=("auto", "closed-form", "time-domain"),
                      default="auto", help="closed form on S and D, then the law on "
                      "the force (auto, default, for records); or one of the two")
+    fit.add_argument("--start", choices=("auto", "rest", "cycling"), default="auto",
+                     help="the element's state as each record starts: at rest, "
+                     "cycling (the rig ran before recording), or auto (default: "
+                     "the one that fits the dropped cycles better)")
     fit.add_argument("--fix", action="append", metavar="NAME=VALUE",
                      help="hold a parameter at a value, e.g. k_e2=540kN/m "
                      "(repeatable)")

@@ -60,6 +60,7 @@ __all__ = [
     "record_force",
     "MIN_SAMPLES_PER_CYCLE",
     "MIN_CYCLES",
+    "MAX_WARM_CYCLES",
 ]
 
 #: Fewest samples per cycle a record may have: the loop's peaks and its
@@ -451,6 +452,10 @@ class Identification:
         distribution (on the logarithms): a fitted curve's 95 % band is the
         spread of the curves of these sets. Empty when a coordinate is not
         determined at all.
+    warm_cycles : tuple of int
+        Cycles the law ran through each record's first cycle before the
+        record in the time-domain stage (0: from rest); ``record_force(
+        parameters, records, offsets, warm_cycles)`` gives the fitted force.
     """
 
     parameters: MixElementParameters
@@ -468,6 +473,17 @@ class Identification:
     bootstrap: int
     draws: tuple = field(default=(), repr=False)
     warnings: tuple = ()
+    warm_cycles: tuple = ()
+
+    @property
+    def initial_states(self) -> tuple:
+        """Each test's state at its first sample in the time-domain stage.
+
+        "rest", "cycling", or "" for a closed-form fit.
+        """
+        if self.method != "time-domain":
+            return ("",) * len(self.tests)
+        return tuple("cycling" if n else "rest" for n in self.warm_cycles)
 
     def estimate(self, name: str) -> ParameterEstimate:
         """The estimate of one parameter by name."""
@@ -519,6 +535,7 @@ class Identification:
             "displacement offset [m]": [t.displacement_offset for t in self.tests],
             "force offset [N]": [t.force_offset for t in self.tests],
             "preload [N]": list(self.preloads),
+            "initial state": list(self.initial_states),
         }, "test")
 
     def correlation_frame(self):
@@ -626,7 +643,8 @@ def _harmonic_weights(tests) -> np.ndarray:
     return weights
 
 
-def record_force(parameters: MixElementParameters, records, offsets=None) -> list:
+def record_force(parameters: MixElementParameters, records, offsets=None,
+                 warm_cycles=None) -> list:
     """The law's force for each record's displacement, all records at once.
 
     Parameters
@@ -634,36 +652,85 @@ def record_force(parameters: MixElementParameters, records, offsets=None) -> lis
     parameters : MixElementParameters
         The element.
     records : sequence of RigRecord
-        The tests; each starts from the virgin state at its first sample.
+        The tests.
     offsets : sequence of float, optional
         Displacement offset of each record, removed before the law sees it
         [m] (the law's z = 0 is the kink of its bilinear spring).
+    warm_cycles : sequence of int, optional
+        For each record, how many times the law runs through the record's
+        first cycle before the record itself: 0 (the default) starts the
+        record from the virgin state, at rest at its first sample; n > 0
+        starts it on the loop that n cycles of the same motion leave, as a
+        rig that was cycling before it recorded does.
 
     Returns
     -------
     list of numpy.ndarray
         Force at each sample of each record [N].
+
+    Raises
+    ------
+    InputError
+        For a negative number of warm cycles, or warm cycles for a record
+        shorter than one cycle.
     """
     offsets = [0.0] * len(records) if offsets is None else offsets
+    warm_cycles = [0] * len(records) if warm_cycles is None else warm_cycles
     p = parameters
     constants = (p.k_e1, p.k_e2, p.z_2, p.f_f_max, p.k_v, p.relaxation_time)
-    if len(records) <= _FLOAT_RECORDS:
-        return [_float_force(constants, r.displacement - o, r.time)
-                for r, o in zip(records, offsets, strict=True)]
-    n = max(r.time.size for r in records)
-    # shorter records are padded with their last sample: a step of zero
-    # length and zero motion leaves the law's state unchanged
-    time = np.stack([np.pad(r.time, (0, n - r.time.size), mode="edge")
-                     for r in records], axis=1)
-    z = np.stack([np.pad(r.displacement - o, (0, n - r.time.size), mode="edge")
-                  for r, o in zip(records, offsets, strict=True)], axis=1)
-    zeros = np.zeros(len(records))
+    inputs = [_warmed(r, o, n) for r, o, n in
+              zip(records, offsets, warm_cycles, strict=True)]
+    return [f[lead:] for f, (_, _, lead) in zip(_forces(constants, inputs), inputs,
+                                                strict=True)]
+
+
+def _forces(constants, inputs) -> list:
+    """The law's force along each (time, z, lead) input, warm-up included."""
+    if len(inputs) <= _FLOAT_RECORDS:
+        return [_float_force(constants, z, time) for time, z, _ in inputs]
+    n = max(time.size for time, _, _ in inputs)
+    # shorter inputs are padded with their first sample in front (the virgin
+    # state's step to it, then steps of zero length and zero motion, which
+    # leave the law's state unchanged), so that every record ends on the last
+    # row
+    time = np.stack([np.pad(t, (n - t.size, 0), mode="edge") for t, _, _ in inputs],
+                    axis=1)
+    z = np.stack([np.pad(z, (n - z.size, 0), mode="edge") for _, z, _ in inputs],
+                 axis=1)
+    zeros = np.zeros(len(inputs))
     state = (time[0], zeros, zeros, zeros, zeros, zeros, zeros)
     force = np.empty_like(z)
     for i in range(n):
         force[i], _, _, _, state = mix_element_kernel(constants, state, z[i], time[i],
                                                       ARRAY_MATH)
-    return [force[: r.time.size, j] for j, r in enumerate(records)]
+    return [force[n - t.size:, j] for j, (t, _, _) in enumerate(inputs)]
+
+
+def _warmed(record: RigRecord, offset: float, cycles: int):
+    """The record's input with ``cycles`` copies of its first cycle before it.
+
+    Returns (time, z, lead): ``lead`` samples of warm-up precede the record.
+    """
+    z = record.displacement - offset
+    if isinstance(cycles, bool) or not isinstance(cycles, int | np.integer) \
+            or cycles < 0:
+        raise InputError(f"{record.where}: warm_cycles={cycles!r}; allowed: an "
+                         "integer >= 0")
+    if not cycles:
+        return record.time, z, 0
+    period = 1.0 / record.frequency
+    first = record.time < record.time[0] + period * (1 - 1e-9)
+    if record.time[-1] < record.time[0] + period * (1 - 1e-9):
+        raise InputError(f"{record.where}: shorter than one cycle at "
+                         f"{record.frequency:g} Hz; allowed for warm cycles: at "
+                         "least one whole cycle")
+    # copy k (k = cycles ... 1) is the first cycle k periods earlier: the last
+    # copy ends one sample step before the record's first sample
+    shifts = -period * np.arange(cycles, 0, -1)
+    time = np.concatenate([(record.time[first][None, :] + shifts[:, None]).ravel(),
+                           record.time])
+    warm = np.concatenate([np.tile(z[first], cycles), z])
+    return time, warm, time.size - z.size
 
 
 #: Up to this many records the law runs record by record on floats (the same
@@ -673,7 +740,7 @@ _FLOAT_RECORDS = 4
 
 
 def _float_force(constants, z: np.ndarray, time: np.ndarray) -> np.ndarray:
-    """The law's force along one record, from the virgin state [N]."""
+    """The law's force along one input, from the virgin state [N]."""
     state = (float(time[0]), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     force = np.empty(z.size)
     for i, (zi, ti) in enumerate(zip(z.tolist(), time.tolist(), strict=True)):
@@ -681,7 +748,66 @@ def _float_force(constants, z: np.ndarray, time: np.ndarray) -> np.ndarray:
     return force
 
 
-def _record_residuals(model: _Model, tests):
+#: Most cycles of a record's first cycle run before it to start it on its
+#: stabilised loop; fewer when the loop repeats sooner (see
+#: :func:`_initial_states`).
+MAX_WARM_CYCLES = 64
+
+#: The loop has stabilised when the force at every phase changes from one
+#: cycle to the next by less than this share of the force amplitude S z_o.
+WARM_TOLERANCE = 1e-6
+
+#: Initial states of a record in the time-domain stage ([fit] start).
+INITIAL_STATES = ("auto", "rest", "cycling")
+
+
+def _initial_states(parameters: MixElementParameters, tests, start: str) -> list:
+    """Warm cycles of each test: 0 where its record started at rest.
+
+    A rig either records from rest (the element's virgin state) or after it
+    has cycled; the stabilised cycles the fit compares differ between the
+    two by what is left of the start-up transient, which the law carries
+    over several cycles at amplitudes near z_2. For "cycling" the law runs
+    the record's first cycle until the force repeats to
+    :data:`WARM_TOLERANCE` (at most :data:`MAX_WARM_CYCLES` times) before
+    the record. For "auto" each record takes the start whose force fits the
+    cycles that :func:`measure_record` dropped better (least squares about
+    the mean, at ``parameters``); those cycles hold the transient.
+    """
+    if start == "rest":
+        return [0] * len(tests)
+    records = [t.record for t in tests]
+    offsets = [t.displacement_offset for t in tests]
+    p = parameters
+    constants = (p.k_e1, p.k_e2, p.z_2, p.f_f_max, p.k_v, p.relaxation_time)
+    cycles = [MAX_WARM_CYCLES] * len(tests)
+    unsettled = list(range(len(tests)))
+    for probe in (16, MAX_WARM_CYCLES):  # most loops settle within 16 cycles
+        inputs = [_warmed(records[i], offsets[i], probe) for i in unsettled]
+        for i, (_, _, lead), force in zip(unsettled, inputs,
+                                          _forces(constants, inputs), strict=True):
+            change = np.abs(np.diff(force[:lead].reshape(probe, -1), axis=0)).max(
+                axis=1)
+            settled = np.flatnonzero(change < WARM_TOLERANCE * tests[i].stiffness *
+                                     tests[i].amplitude)
+            if settled.size:
+                cycles[i] = int(settled[0]) + 2
+        unsettled = [i for i in unsettled if cycles[i] == MAX_WARM_CYCLES]
+    if start == "cycling":
+        return cycles
+    rest = record_force(parameters, records, offsets)
+    warm = record_force(parameters, records, offsets, cycles)
+
+    def misfit(force, test):
+        before = test.record.time < test.start - 1e-12
+        difference = test.record.force[before] - force[before]
+        return float(np.sum((difference - difference.mean()) ** 2))
+
+    return [n if misfit(w, t) < misfit(r, t) else 0
+            for n, r, w, t in zip(cycles, rest, warm, tests, strict=True)]
+
+
+def _record_residuals(model: _Model, tests, warm_cycles):
     records = [t.record for t in tests]
     offsets = [t.displacement_offset for t in tests]
     windows = [r.time >= t.start - 1e-12 for r, t in zip(records, tests, strict=True)]
@@ -691,7 +817,7 @@ def _record_residuals(model: _Model, tests):
               for t in tests]
 
     def simulate(x):
-        return record_force(model.parameters(x), records, offsets)
+        return record_force(model.parameters(x), records, offsets, warm_cycles)
 
     def residuals(x, forces=None):
         forces = simulate(x) if forces is None else forces
@@ -769,7 +895,8 @@ def _check_tests(tests, free: int) -> None:
 
 def identify(tests, fixed=None, method: str = "auto", starts: int = 12,
              bootstrap: int = 200, seed: int = 0, tolerance: float = 0.01,
-             progress=None, check_only: bool = False) -> Identification | None:
+             progress=None, check_only: bool = False,
+             start: str = "auto") -> Identification | None:
     """Fit the six parameters to measured rig tests.
 
     Parameters
@@ -799,6 +926,12 @@ def identify(tests, fixed=None, method: str = "auto", starts: int = 12,
         ``progress(message)`` is told of each stage.
     check_only : bool
         Make every check and return None without fitting.
+    start : {"auto", "rest", "cycling"}
+        The element's state at each record's first sample, for the
+        time-domain stage: "rest" (the virgin state: the rig started the
+        motion as it started recording), "cycling" (the stabilised loop: it
+        had cycled before), or "auto", each record the one that fits its
+        dropped first cycles better (see ``Identification.initial_states``).
 
     Returns
     -------
@@ -831,6 +964,8 @@ def identify(tests, fixed=None, method: str = "auto", starts: int = 12,
     say = progress or (lambda message: None)
     if method not in ("auto", "closed-form", "time-domain"):
         raise InputError(f"method={method!r}; allowed: auto, closed-form, time-domain")
+    if start not in INITIAL_STATES:
+        raise InputError(f"start={start!r}; allowed: " + ", ".join(INITIAL_STATES))
     for name, value, least in (("starts", starts, 1), ("bootstrap", bootstrap, 0),
                                ("seed", seed, 0)):
         if isinstance(value, bool) or not isinstance(value, int | np.integer) \
@@ -866,16 +1001,18 @@ def identify(tests, fixed=None, method: str = "auto", starts: int = 12,
     agreeing = sum(r.cost <= best.cost * (1 + 1e-6) + 1e-14 for r in results)
     estimate = harmonic_model.parameters(best.x)
     preloads = [math.nan] * len(tests)
+    warm = [0] * len(tests)
 
     if time_domain:
         # 2. the law on the recorded force, from the closed form's estimate
         say(f"time domain: the law on {sum(t.record.time.size for t in tests)} samples")
-        residuals, preload_of = _record_residuals(model, tests)
-        start = model.coordinates(estimate.replace(k_e1=estimate.k_e1 * 1.02))
-        fit = _solve(residuals, start, model.bounds())
+        estimate = estimate.replace(k_e1=estimate.k_e1 * 1.02)
+        warm = _initial_states(estimate, tests, start)
+        residuals, preload_of = _record_residuals(model, tests, warm)
+        fit = _solve(residuals, model.coordinates(estimate), model.bounds())
         if _z2_at_bound(model, fit):  # Coulomb friction: refit with z_2 = 0
             model, x = _coulomb(model, fit.x)
-            residuals, preload_of = _record_residuals(model, tests)
+            residuals, preload_of = _record_residuals(model, tests, warm)
             fit = _solve(residuals, x, model.bounds())
         estimate = model.parameters(fit.x)
         preloads = preload_of(fit.x)
@@ -928,7 +1065,8 @@ def identify(tests, fixed=None, method: str = "auto", starts: int = 12,
     return Identification(estimate, tuple(estimates), correlation, model.free, tests,
                           fitted, tuple(preloads), method_used, scale, dof, starts,
                           int(agreeing), len(boot), _draws(model, fit.x, spread,
-                                                           rng), tuple(warnings))
+                                                           rng), tuple(warnings),
+                          tuple(warm))
 
 
 @dataclass(frozen=True)

@@ -214,6 +214,10 @@ FIT = {
     "method": Field("auto", kind=str, choices=("auto", "closed-form", "time-domain"),
                     doc="closed form on S and D, then the law on the force "
                     "(auto, for records); or one of the two"),
+    "start": Field("auto", kind=str, choices=("auto", "rest", "cycling"),
+                   doc="the element's state as each record starts: at rest, "
+                   "cycling (the rig ran before it recorded), or auto (the one "
+                   "that fits the record's dropped cycles better)"),
     "tolerance": Field(0.01, unit="", doc="a cycle repeats when its S is within "
                        "this share and its D within this much of the later ones"),
     "starts": Field(12, kind=int, doc="starts of the global stage, 1 to 200"),

@@ -466,15 +466,17 @@ def fit_report(out: Path, scenario, result, figures: list[str]) -> None:
         "The fitted element is `fitted_element.toml`; a scenario reads it with "
         "`[element] parameters_file = \"fitted_element.toml\"`.", "",
         "| test | z_o [mm] | f [Hz] | S [kN/m] | fitted S | D [-] | fitted D | "
-        "cycles dropped / used | preload [N] |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "cycles dropped / used | preload [N] | initial state |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
-    for test, (s, d), preload in zip(result.tests, result.fitted, result.preloads,
-                                     strict=True):
+    for test, (s, d), preload, state in zip(result.tests, result.fitted,
+                                            result.preloads, result.initial_states,
+                                            strict=True):
         lines.append(
             f"| {test.test} | {test.amplitude * 1e3:.4g} | {test.frequency:.4g} | "
             f"{test.stiffness / 1e3:.5g} | {s / 1e3:.5g} | {value(test.damping)} | "
-            f"{d:.4g} | {test.dropped} / {test.cycles} | {value(preload)} |")
+            f"{d:.4g} | {test.dropped} / {test.cycles} | {value(preload)} | "
+            f"{state or '-'} |")
     names = [n if n != "ratio" else "k_e1/k_e2" for n in result.free]
     lines += ["", "Correlation of the fitted logarithms:", "",
               "| | " + " | ".join(names) + " |", "|---" * (len(names) + 1) + "|"]

@@ -113,7 +113,7 @@ def run_fit(scenario: Scenario, progress: bool = False) -> Identification:
     bar = Progress(3, "fit", progress)
     result = identify(tests, fixed_values(scenario.section("fixed")), fit["method"],
                       starts=fit["starts"], bootstrap=fit["bootstrap"],
-                      seed=fit["seed"], progress=bar.step)
+                      seed=fit["seed"], progress=bar.step, start=fit["start"])
     warn_about(result)
     return result
 
@@ -204,6 +204,10 @@ def fit_metrics(result: Identification, figures=()) -> dict:
                         "matrix": [[_number(c) for c in row]
                                    for row in result.correlation.tolist()]},
         "tests": len(result.tests),
+        # time domain: each record's state at its first sample, "rest" or
+        # "cycling"; null for a closed-form fit
+        "initial_states": {t.test: s or None for t, s in
+                           zip(result.tests, result.initial_states, strict=True)},
         "residual_scale": _number(result.residual_scale),
         "degrees_of_freedom": result.degrees_of_freedom,
         "starts": result.starts, "starts_agreeing": result.starts_agreeing,

@@ -46,6 +46,9 @@ def test_the_shipped_fit_returns_the_reference_set(tmp_path, shipped):
         assert (out / name).stat().st_size > 20_000
     report = (out / "report.md").read_text()
     assert "| k_e1 |" in report and "parameters_file" in report
+    # the example records are synthesised from rest: each is seen to start so
+    assert set(metrics["initial_states"].values()) == {"rest"}
+    assert "| initial state |" in report and report.count(" | rest |") == 12
     assert (out / "inputs" / "records-rig_records_example.csv").exists()
     # the run folder reproduces its fit from its own copy of the records
     code = main(["run", str(out / "scenario.toml"), "--results", str(tmp_path),
@@ -78,6 +81,10 @@ def test_fit_on_the_command_line(records, tmp_path, capsys):
     fixed = {e["name"]: e for e in data["estimates"]}["k_e2"]
     assert fixed["status"] == "fixed" and fixed["standard_error"] is None
     assert fixed["value"] == 540e3
+    code = main(["fit", str(records), "--json", "--bootstrap", "0", "--starts", "2",
+                 "--start", "cycling"])
+    data = json.loads(capsys.readouterr().out)
+    assert code == 0 and set(data["initial_states"].values()) == {"cycling"}
 
 
 @pytest.mark.parametrize("arguments, message", [
@@ -85,6 +92,7 @@ def test_fit_on_the_command_line(records, tmp_path, capsys):
     (["{records}", "--fix", "k_e3=1"], "'k_e3' is not a mix element parameter"),
     (["{records}", "--starts", "0"], "--starts=0; allowed: 1 to 200"),
     (["{records}", "--tolerance", "2"], "--tolerance=2; allowed: between 0 and 1"),
+    (["{records}", "--start", "warm"], "invalid choice: 'warm'"),
     (["{records}", "--output", "/nonexistent/x.toml"], "no folder /nonexistent"),
     (["{records}", "--fix", "k_e1=1N/m", "--fix", "k_e1=2N/m"], "given twice"),
     (["{records}", *(f"--fix={n}=1" for n in TRUTH)], "every parameter is fixed"),

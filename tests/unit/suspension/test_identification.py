@@ -19,6 +19,7 @@ from railride.suspension import (
     paper_values,
 )
 from railride.suspension.identification import (
+    MAX_WARM_CYCLES,
     MeasuredTest,
     identify,
     measure_record,
@@ -94,6 +95,73 @@ def test_recovery_from_noisy_records():
         assert d == pytest.approx(h.damping, rel=0.01)
     assert np.allclose(result.preloads, 2e3, rtol=0.05)
     assert result.residual_scale == pytest.approx(1.0, abs=0.1)
+    # synthesised from the virgin state: every record is seen to start at rest
+    assert result.initial_states == ("rest",) * len(GRID)
+
+
+def cycling(records, dropped):
+    """The records from cycle ``dropped`` on: a rig that ran before it recorded."""
+    out = []
+    for r in records:
+        keep = r.time >= dropped / r.frequency - 1e-12
+        out.append(replace(r, time=r.time[keep], displacement=r.displacement[keep],
+                           force=r.force[keep]))
+    return out
+
+
+def test_a_cycling_start_is_the_tail_of_a_long_run():
+    """Warm cycles give the state that the same motion from rest reaches.
+
+    The reference is the law run from rest over 40 cycles; the record is its
+    last 4. At 0.3 mm (near z_2 = 0.2 mm) the friction transient contracts
+    by about 3 per cycle, so after 36 cycles it is below 1e-15 of the
+    force: the two agree to 1e-7 of the force amplitude, against 2 % from
+    rest. The batched law (more than four records) equals the float law.
+    """
+    grid = [(0.3e-3, 2.0), (3e-3, 8.0), (1e-3, 0.5), (10e-3, 2.0), (0.3e-3, 8.0)]
+    long = synthesise_records(P, grid, cycles=40, samples_per_cycle=48)
+    tails = cycling(long, 36)
+    warm = record_force(P, tails, warm_cycles=[MAX_WARM_CYCLES] * len(tails))
+    rest = record_force(P, tails)
+    for full, tail, w, r, (a, f) in zip(long, tails, warm, rest, grid, strict=True):
+        amplitude = harmonic_response(P, a, f).total.force_amplitude
+        assert np.max(np.abs(w - full.force[-tail.time.size:])) < 1e-7 * amplitude
+        if a < 1e-3:
+            assert np.max(np.abs(r - full.force[-tail.time.size:])) > 0.02 * amplitude
+    mixed = [0, 3, MAX_WARM_CYCLES, 1, 7]
+    batched = record_force(P, tails, warm_cycles=mixed)
+    for i, (tail, n) in enumerate(zip(tails, mixed, strict=True)):
+        (alone,) = record_force(P, [tail], warm_cycles=[n])
+        np.testing.assert_allclose(batched[i], alone, rtol=1e-12, atol=1e-9)
+    with pytest.raises(InputError, match="warm_cycles=-1; allowed: an integer >= 0"):
+        record_force(P, tails[:1], warm_cycles=[-1])
+
+
+def test_records_of_a_cycling_rig_are_fitted_from_their_loop():
+    """8 seeded record sets cut from long runs: the intervals cover the truth.
+
+    Fitted from rest, the law starts its friction transient where the
+    element had none: f_f_max and z_2 come out 0.5 % low against intervals
+    of +-0.3 % and cover it in few seeds; started on the loop ("auto" picks
+    it for the small amplitudes, where the transient lasts), 6 or more of 8
+    (Bin(8, 0.95) gives 5 or fewer with probability 0.6 %).
+    """
+    hits = {"auto": dict.fromkeys(TRUTH, 0), "rest": dict.fromkeys(TRUTH, 0)}
+    for seed in range(8):
+        records = cycling(synthesise_records(P, GRID, cycles=30, samples_per_cycle=48,
+                                             noise=0.005, seed=100 + seed), 26)
+        for start in hits:
+            result = identify(records, bootstrap=0, starts=2, seed=seed, start=start)
+            for e in result.estimates:
+                hits[start][e.name] += e.lower <= TRUTH[e.name] <= e.upper
+            if start == "auto":
+                small = [s for s, (a, _) in zip(result.initial_states, GRID,
+                                                strict=True) if a < 3e-3]
+                assert small == ["cycling"] * len(small)
+    assert all(h >= 6 for h in hits["auto"].values()), hits
+    assert hits["rest"]["f_f_max"] <= 4, hits
+    with pytest.raises(InputError, match="start='warm'; allowed: auto, rest, cycling"):
+        identify(records, start="warm")
 
 
 def test_table_intervals_cover_at_the_nominal_rate():
