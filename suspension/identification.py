@@ -1056,7 +1056,7 @@ def identify(tests, fixed=None, method: str = "auto", starts: int = 12,
                      else e for e in estimates]
     weighted = time_domain or bool(
         np.isfinite([t.stiffness_error for t in tests]).all())
-    warnings = _warnings(estimates, scale, weighted)
+    warnings = _warnings(estimates, scale, weighted, tests)
     error = spread.errors()
     with np.errstate(invalid="ignore", divide="ignore"):
         correlation = np.where(np.isfinite(np.outer(error, error)),
@@ -1113,6 +1113,13 @@ _COULOMB = ("z_2 ends at 0: Coulomb friction (the friction force steps to F_fmax
 #: Residual scale above which a fit is said not to describe its data.
 LACK_OF_FIT = 2.0
 
+#: Stiffness range of a railway suspension element [N/m], two decades either
+#: side of the elements railride models (the paper's 540-660 kN/m, a
+#: coach's primary springs about 1 MN/m): a fit outside it is warned of, as
+#: a unit in a record's header that does not match its numbers (a force in
+#: kN labelled N fits an element 1000 times too soft) gives one.
+PLAUSIBLE_STIFFNESS = (1e4, 1e8)
+
 
 def _z2_at_bound(model: _Model, fit) -> bool:
     """True when z_2 is fitted and ends at its lower bound (Coulomb friction)."""
@@ -1131,8 +1138,17 @@ def _coulomb(model: _Model, x) -> tuple[_Model, np.ndarray]:
         np.delete(np.asarray(x), i)
 
 
-def _warnings(estimates, scale: float, weighted: bool) -> list[str]:
+def _warnings(estimates, scale: float, weighted: bool, tests) -> list[str]:
     out = []
+    stiffness = float(np.median([t.stiffness for t in tests]))
+    low, high = PLAUSIBLE_STIFFNESS
+    if not low <= stiffness <= high:
+        out.append(
+            f"the tests' stiffness is {stiffness / 1e3:.4g} kN/m (median), outside "
+            f"the {low / 1e3:g} kN/m to {high / 1e6:g} MN/m of railway suspension "
+            "elements: check the units in the records' headers against their "
+            "numbers (a force in kN labelled N, or a displacement in mm labelled m, "
+            "gives an element 1000 times too soft)")
     if weighted and scale > LACK_OF_FIT:
         out.append(
             f"the fitted element leaves {scale:.3g} times the measured scatter: the "

@@ -277,6 +277,27 @@ def test_the_fit_does_not_depend_on_units_or_preload(tmp_path):
         assert values == pytest.approx([values[0]] * 3, rel=1e-6), name
 
 
+def test_a_unit_that_does_not_match_its_numbers_is_warned_of(tmp_path):
+    """Forces in kN under a header in N: an element 1000 times too soft.
+
+    The fit itself is clean (the law fits any scale), so only the
+    stiffness, 0.6 kN/m against a railway element's 10 kN/m or more, shows
+    it; the same records correctly labelled give no warning.
+    """
+    records = synthesise_records(P, GRID[::2], cycles=4, samples_per_cycle=48,
+                                 noise=0.005, seed=7)
+    path = write_records(records, tmp_path / "rig.csv")
+    right = identify(read_records(path), bootstrap=0, starts=2)
+    assert right.warnings == ()
+    path.write_text(path.read_text().replace("force [kN]", "force [N]"))
+    wrong = identify(read_records(path), bootstrap=0, starts=2)
+    assert wrong.parameters.k_e1 == pytest.approx(right.parameters.k_e1 / 1e3,
+                                                  rel=1e-6)
+    (warning,) = wrong.warnings
+    assert "outside the 10 kN/m to 100 MN/m" in warning
+    assert "a force in kN labelled N" in warning
+
+
 def test_a_single_test_is_refused():
     (record,) = synthesise_records(P, [(10e-3, 1.0)], cycles=4)
     with pytest.raises(InputError, match="at least three tests"):
