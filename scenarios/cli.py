@@ -560,7 +560,9 @@ def main(argv: list[str] | None = None) -> int:
         cannot do as asked), printed in one line; 130 after Ctrl-C or an
         interrupted sweep; 143 after SIGTERM, which stops the command as
         Ctrl-C pressed twice does (:func:`railride.interrupts.terminate`);
-        1 for a sweep with failed points or a lost sweep worker. Any other
+        1 for a sweep with failed points or a lost sweep worker, or a full
+        disk (named in one line); 141 when the reader of the standard
+        output went away. Any other
         exception propagates with its traceback (a bug, not a user error).
     """
     import signal
@@ -617,6 +619,18 @@ def _main(argv: list[str] | None) -> int:
     except BrokenPipeError:  # the reader went away (``railride list | head``)
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 141
+    except OSError as error:  # a full disk: the environment, not a bug
+        import errno
+
+        if error.errno not in (errno.ENOSPC, errno.EDQUOT):
+            raise
+        where = error.filename
+        if where is None:  # the standard output; its flush at exit would fail too
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+            where = "the standard output"
+        print(f"railride: error: cannot write {where}: {error.strerror}; free some "
+              "space or write elsewhere", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

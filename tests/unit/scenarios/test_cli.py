@@ -1,4 +1,5 @@
 import json
+import os
 
 import pytest
 
@@ -146,3 +147,18 @@ def test_python_m_railride_is_the_command(tmp_path):
                                   "file; allowed: a TOML scenario file, or a "
                                   "shipped one by name (carbody_flexibility, ")
     assert done.stderr.count("\n") == 1
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="needs /dev/full")
+def test_a_full_output_device_is_one_line(tmp_path):
+    """``railride list > /dev/full``: exit 1 and one line, no traceback."""
+    import subprocess
+    import sys
+
+    with open("/dev/full", "w") as full:
+        done = subprocess.run([sys.executable, "-m", "railride", "list"], stdout=full,
+                              stderr=subprocess.PIPE, text=True, cwd=tmp_path)
+    assert done.returncode == 1
+    assert done.stderr == ("railride: error: cannot write the standard output: No "
+                           "space left on device; free some space or write "
+                           "elsewhere\n")
