@@ -164,6 +164,8 @@ class VehicleResponse:
                     out[f"{f.name}_wheelset{j + 1} [{unit}]"] = row
             elif f.name == "carbody_modes":
                 for name, row in zip(self.mode_names, value, strict=True):
+                    if name == "bending" and np.array_equal(row, self.bending):
+                        continue  # the "bending [m]" column already
                     out[f"carbody_mode_{name.replace(' ', '_')} [{unit}]"] = row
             elif f.name == "acceleration_floor":
                 for label, row in zip(self._floor_labels(), value, strict=True):

@@ -51,6 +51,9 @@ def test_a_ride_with_modes_from_a_file(tmp_path):
         header = handle.readline()
     assert "acceleration_floor_x=-13 m [m/s^2]" in header
     assert "carbody_mode_antisymmetric_bending [m]" not in header  # not symmetric
+    # the first bending mode is the "bending" column, once
+    names = header.strip().split(",")
+    assert "bending [m]" in names and "carbody_mode_bending [m]" not in names
     scenario = railride.load_scenario(tmp_path / "ride.toml")
     coach = railride.scenarios.config.build.coach_parameters(scenario.values)
     carbody = coach.carbody_modes
