@@ -177,7 +177,18 @@ def check_point(values: Mapping, point: RunPoint, base_dir=None,
     secondary = secondary_variant(values["secondary"], point.variant)
     if secondary.is_linear:
         secondary.kelvin_voigt(coach)  # a friction-dominated element has none
-    for flat in wheel_defects(values, coach):  # met at least once in the run
+    flats = wheel_defects(values, coach)
+    if flats and values["track"]["model"] == "contact":
+        import warnings
+
+        from ...errors import RailrideWarning
+
+        warnings.warn(RailrideWarning(
+            "a wheel flat on [track] model = 'contact' (a rigid rail): the Hertz "
+            "contact dissipates nothing, so the impact and its bouncing are damped "
+            "only through the primary suspension and Q_max lies far above a real "
+            "track's; for impact loads use model = 'lumped'"), stacklevel=2)
+    for flat in flats:  # met at least once in the run
         positions = coach.wheelset_positions  # it starts this far behind the lead
         reach = values["run"]["distance"] - (positions[0]
                                              - positions[flat.wheelset - 1])

@@ -178,6 +178,19 @@ def test_a_wheel_flat_on_the_rigid_track_is_refused(tmp_path, capsys):
         one_line_error(capsys, "validate", str(path))
 
 
+def test_a_wheel_flat_on_the_contact_track_is_warned_of(tmp_path, capsys):
+    """The rigid rail under a Hertz contact leaves an impact undamped."""
+    flat = {"flat_length": '"40 mm"', "flat_position": '"20 m"'}
+    contact = {"spectra": '["none"]', "model": '"contact"'}
+    assert main(["validate", str(write(tmp_path, LOADING, track=contact,
+                                       vehicle=flat))]) == 0
+    err = capsys.readouterr().err
+    assert "a wheel flat on [track] model = 'contact' (a rigid rail)" in err
+    assert "for impact loads use model = 'lumped'" in err and err.count("\n") == 1
+    assert main(["validate", str(write(tmp_path, LOADING, vehicle=flat))]) == 0
+    assert "wheel flat" not in capsys.readouterr().err
+
+
 def test_a_valid_scenario_says_what_was_checked(tmp_path, capsys):
     assert main(["validate", str(write(tmp_path, BASE))]) == 0
     out = capsys.readouterr().out
