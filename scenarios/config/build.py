@@ -375,6 +375,7 @@ def check_track(track: Mapping, spectrum: str, seed: int, length: float,
                          "depression of the given depth)")
     path = profile_path(track, base_dir)
     if path is not None:
+        check_band_unset(track)
         profile = measured_profile(path, max_memory)
         if profile.length < length:
             raise InputError(
@@ -448,6 +449,29 @@ def check_plausible_height(path, chainage: np.ndarray, height: np.ndarray) -> No
         f"{path}: the profile reaches {height[peak]:g} m at {chainage[peak]:g} m; "
         "vertical irregularities are millimetres to centimetres: check the unit "
         "(heights in m)", RailrideWarning, stacklevel=2)
+
+
+def check_band_unset(track: Mapping) -> None:
+    """Refuse a wavelength band beside a measured ``profile_file``.
+
+    ``band_min`` and ``band_max`` bound the synthesised level's wavelengths;
+    a measured file is used as recorded, so a band set beside it would be
+    ignored without a word.
+
+    Raises
+    ------
+    InputError
+        For ``band_min`` or ``band_max`` away from their defaults.
+    """
+    from .sections import TRACK
+
+    for key in ("band_min", "band_max"):
+        if track[key] != TRACK[key].default:
+            raise InputError(
+                f"[track] {key} = {track[key]:g} m bounds a synthesised level's "
+                "wavelengths; a measured profile_file is used as recorded (not "
+                "filtered); allowed: leave band_min and band_max out, or filter "
+                "the file to the band first")
 
 
 def track_profile(track: Mapping, spectrum: str, seed: int, length: float,

@@ -108,7 +108,8 @@ TRACK = {
     "ramp_length": Field(20.0, unit="m", doc="fade-in of the profile"),
     "profile_file": Field("", kind=str,
                           doc="measured profile CSV (distance, height), relative "
-                          "to the scenario file; replaces the synthesis"),
+                          "to the scenario file; replaces the synthesis and is "
+                          "used as recorded (no band)"),
     "dip_depth": Field(0.0, unit="m", doc="isolated cosine dip depth (0: none)"),
     "dip_length": Field(10.0, unit="m", doc="isolated cosine dip length"),
     "dip_position": Field(200.0, unit="m", doc="where the dip starts"),

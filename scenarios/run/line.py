@@ -30,6 +30,7 @@ from ...errors import InputError, RailrideWarning, SimulationError
 from ...vehicle.linear.equations import CARBODY_POINTS
 from ...vehicle.track.profile import check_synthesis
 from ..config.build import (
+    check_band_unset,
     check_plausible_height,
     coach_parameters,
     profile_path,
@@ -191,7 +192,9 @@ def check_line(scenario: Scenario, max_memory: int, results=None) -> str:
         _check_unused(values)
         _check_line_values(line, run, points[0].speed)
         measured = profile_path(track, scenario.base_dir) is not None
-        if not measured:
+        if measured:
+            check_band_unset(track)
+        else:
             check_grading(line["stretch_length"], line["stretch_scales"],
                           line["blend_length"], track["band_max"])
             check_synthesis(max(line["stretch_length"], track["band_max"]),

@@ -279,6 +279,19 @@ def test_a_speed_listed_twice_is_refused():
         railride.run(track=track, speeds=["160 km/h", 160 / 3.6])
 
 
+def test_a_band_beside_a_measured_profile_is_refused(tmp_path, capsys):
+    """band_min/band_max bound a synthesis; a measured file is not filtered."""
+    write_profile(tmp_path / "line.csv", 1.0)
+    path = scenario(tmp_path, '[track]\nprofile_file = "line.csv"\nband_min = '
+                    '"5 m"\n')
+    err = one_line_error(capsys, "validate", str(path))
+    assert "[track] band_min = 5 m bounds a synthesised level's wavelengths; a " \
+        "measured profile_file is used as recorded (not filtered)" in err
+    with pytest.raises(InputError, match="band_max = 40 m bounds"):
+        railride.track(profile_file=tmp_path / "line.csv", band_max="40 m")
+    railride.track(profile_file=tmp_path / "line.csv", band_max="150 m")  # default
+
+
 def test_a_profile_file_may_be_a_path(tmp_path):
     write_profile(tmp_path / "line.csv", 1.0)
     by_path = railride.track(profile_file=tmp_path / "line.csv")
