@@ -162,10 +162,15 @@ def write_fit(out: Path, scenario: Scenario, result: Identification) -> None:
     from ..output.fit_figures import draw_fit
     from ..output.reports import fit_report
 
+    # the record files by name: the folder keeps each under inputs/ (names
+    # are distinct, see _paths), so it does not depend on where they were
+    sources = [Path(t.source).name for t in result.tests]
     write_element_file(out / ELEMENT_FILE, result.parameters,
-                       element_comments(result, [t.source for t in result.tests]))
+                       element_comments(result, sources))
     result.to_pandas().to_csv(out / "parameters.csv")
-    result.tests_frame().to_csv(out / "tests.csv")
+    tests = result.tests_frame()
+    tests["source"] = sources
+    tests.to_csv(out / "tests.csv")
     result.correlation_frame().to_csv(out / "correlation.csv")
     figures = draw_fit(out, result)
     write_json(out / "metrics.json", fit_metrics(result, figures))

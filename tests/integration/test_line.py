@@ -190,12 +190,13 @@ def test_heights_beyond_the_plausible_are_warned_about(tmp_path):
 
 def test_a_measured_line_does_not_apply_the_synthesis_spacing(tmp_path):
     path = _geometry_file(tmp_path, gap=0.0)
+    measured = f'profile_file = "{path.name}"\n'
     scenario = railride.load_scenario(line_file(
-        tmp_path, distance="3 km", track=f'profile_file = "{path.name}"\nspacing = "1 m"'))
+        tmp_path, distance="3 km", track=measured + 'spacing = "1 m"'))
     assert "1 line of 3.0 km in 1 piece(s)" in scenario.validate()
     # a band would filter a synthesis, not the file: refused, not ignored
     scenario = railride.load_scenario(line_file(
-        tmp_path, distance="3 km", track=f'profile_file = "{path.name}"\nband_min = "5 m"'))
+        tmp_path, distance="3 km", track=measured + 'band_min = "5 m"'))
     with pytest.raises(railride.InputError, match=r"\[track\] band_min = 5 m bounds "
                        "a synthesised level's wavelengths"):
         scenario.validate()
