@@ -285,8 +285,10 @@ def measure_record(record: RigRecord, tolerance: float = 0.01) -> MeasuredTest:
 
     Notes
     -----
-    The cycles start where the displacement's fundamental crosses its mean
-    upward; each is resampled (linearly) at the same phases, so the loops
+    The cycles start where the displacement's fundamental first crosses its
+    mean upward (at the first sample, if that would leave fewer than
+    :data:`MIN_CYCLES` whole cycles); each is resampled (linearly) at the
+    same phases, so the loops
     close and can be averaged. The first cycle is always dropped: the
     element's state before the record is unknown. The peaks of the mean
     cycle give F_o, its trapezoidal loop integral E, as on the rigs
@@ -305,7 +307,16 @@ def measure_record(record: RigRecord, tolerance: float = 0.01) -> MeasuredTest:
     period = 1.0 / record.frequency
     per_cycle = max(MIN_SAMPLES_PER_CYCLE,
                     int(round(period / float(np.median(np.diff(t))))))
-    first = t[0] + ((-phase / (2 * math.pi)) % 1.0) * period
+    # the cycles start at the first upward crossing of the mean at or after
+    # the first sample (the phase is of sin(2 pi f t + phase) in the record's
+    # own time; a record that starts on a crossing starts there, not a period
+    # later), or at the first sample where that would leave fewer than
+    # MIN_CYCLES whole cycles: S and D of a whole cycle do not depend on where
+    # it starts
+    lag = ((-phase / (2 * math.pi * record.frequency) - t[0]) / period) % 1.0
+    first = t[0] + (0.0 if lag > 1.0 - 1e-9 else lag) * period
+    if (t[-1] - first) / period + 1e-9 < MIN_CYCLES:
+        first = t[0]
     count = int(math.floor((t[-1] - first) / period + 1e-9))
     phases = np.arange(per_cycle + 1) / per_cycle
     grid = first + (np.arange(count)[:, None] + phases[None, :]) * period
@@ -1143,12 +1154,16 @@ def _warnings(estimates, scale: float, weighted: bool, tests) -> list[str]:
     stiffness = float(np.median([t.stiffness for t in tests]))
     low, high = PLAUSIBLE_STIFFNESS
     if not low <= stiffness <= high:
+        value, way, cause = (f"{stiffness / 1e3:.4g} kN/m", "soft", "a force in kN "
+                             "labelled N, or a displacement in mm labelled m") \
+            if stiffness < low else (f"{stiffness / 1e6:.4g} MN/m", "stiff", "a force "
+                                     "in N labelled kN, or a displacement in m "
+                                     "labelled mm")
         out.append(
-            f"the tests' stiffness is {stiffness / 1e3:.4g} kN/m (median), outside "
-            f"the {low / 1e3:g} kN/m to {high / 1e6:g} MN/m of railway suspension "
-            "elements: check the units in the records' headers against their "
-            "numbers (a force in kN labelled N, or a displacement in mm labelled m, "
-            "gives an element 1000 times too soft)")
+            f"the tests' stiffness is {value} (median), outside the {low / 1e3:g} "
+            f"kN/m to {high / 1e6:g} MN/m of railway suspension elements: check the "
+            f"units in the records' headers against their numbers ({cause} gives an "
+            f"element 1000 times too {way})")
     if weighted and scale > LACK_OF_FIT:
         out.append(
             f"the fitted element leaves {scale:.3g} times the measured scatter: the "

@@ -294,8 +294,36 @@ def test_a_unit_that_does_not_match_its_numbers_is_warned_of(tmp_path):
     assert wrong.parameters.k_e1 == pytest.approx(right.parameters.k_e1 / 1e3,
                                                   rel=1e-6)
     (warning,) = wrong.warnings
-    assert "outside the 10 kN/m to 100 MN/m" in warning
-    assert "a force in kN labelled N" in warning
+    assert "stiffness is 0.7849 kN/m (median), outside the 10 kN/m to 100 MN/m" \
+        in warning
+    assert "a force in kN labelled N, or a displacement in mm labelled m gives an " \
+        "element 1000 times too soft" in warning
+    path.write_text(path.read_text().replace("force [N]", "force [MN]"))
+    (warning,) = identify(read_records(path), bootstrap=0, starts=2).warnings
+    assert "stiffness is 784.9 MN/m (median)" in warning
+    assert "a force in N labelled kN, or a displacement in m labelled mm gives an " \
+        "element 1000 times too stiff" in warning
+
+
+def test_records_of_three_cycles_are_measured_from_any_start():
+    """Three whole cycles suffice, however the record starts.
+
+    A record that starts on the mean's upward crossing starts its cycles
+    there (a rounding of its phase once put them a period later, leaving
+    two); one that starts elsewhere with room for three cycles after the
+    crossing starts them at the crossing, and otherwise at its first sample.
+    """
+    records = synthesise_records(P, GRID, cycles=3, samples_per_cycle=48)
+    for record in records:
+        test = measure_record(record)
+        assert (test.dropped, test.cycles) == (1, 2), record.test
+        assert test.start == pytest.approx(1.0 / record.frequency, abs=1e-12)
+    (long,) = synthesise_records(P, [(1e-3, 2.0)], cycles=5, samples_per_cycle=48)
+    for begin, end, start in ((0.125, 2.5, 1.0), (0.125, 1.625, 0.625)):
+        keep = (long.time >= begin - 1e-12) & (long.time <= end + 1e-12)
+        cut = replace(long, time=long.time[keep], displacement=long.displacement[keep],
+                      force=long.force[keep])
+        assert measure_record(cut).start == pytest.approx(start, abs=1e-9)
 
 
 def test_a_single_test_is_refused():
