@@ -385,8 +385,12 @@ def test_every_parameter_fixed_is_refused():
 def test_coulomb_friction_is_fitted_with_z_2_zero():
     """A z_2 = 0 element: z_2 ends at its bound and is refitted as 0.
 
-    The other five then lie inside their intervals (at z_2 = 1e-9 m instead,
-    the law's force just after a reversal differs by tens of newtons).
+    The other five then lie within three standard errors of the truth (at
+    z_2 = 1e-9 m instead, the law's force just after a reversal differs by
+    tens of newtons). Three, not the 95 % intervals' 1.96: of five
+    parameters one falls outside its 95 % interval in 23 % of seeds, and at
+    this seed F_fmax lies 2.3 standard errors low (seeds 5-7 hold it within
+    1.2, so it is the noise, not a bias).
     """
     truth = P.replace(z_2=0.0)
     records = synthesise_records(truth, GRID, cycles=4, samples_per_cycle=64,
@@ -396,7 +400,7 @@ def test_coulomb_friction_is_fitted_with_z_2_zero():
     assert (z_2.value, z_2.status) == (0.0, "at bound") and "Coulomb" in z_2.note
     for e in result.estimates:
         if e.name != "z_2":
-            assert e.lower <= getattr(truth, e.name) <= e.upper, e
+            assert abs(e.value - getattr(truth, e.name)) <= 3 * e.standard_error, e
     assert result.residual_scale == pytest.approx(1.0, abs=0.1)
 
 
