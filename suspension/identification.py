@@ -547,6 +547,7 @@ class Identification:
             "force offset [N]": [t.force_offset for t in self.tests],
             "preload [N]": list(self.preloads),
             "initial state": list(self.initial_states),
+            "warm-up cycles": list(self.warm_cycles) or [0] * len(self.tests),
         }, "test")
 
     def correlation_frame(self):
@@ -687,125 +688,162 @@ def record_force(parameters: MixElementParameters, records, offsets=None,
     """
     offsets = [0.0] * len(records) if offsets is None else offsets
     warm_cycles = [0] * len(records) if warm_cycles is None else warm_cycles
-    p = parameters
-    constants = (p.k_e1, p.k_e2, p.z_2, p.f_f_max, p.k_v, p.relaxation_time)
-    inputs = [_warmed(r, o, n) for r, o, n in
-              zip(records, offsets, warm_cycles, strict=True)]
-    return [f[lead:] for f, (_, _, lead) in zip(_forces(constants, inputs), inputs,
-                                                strict=True)]
+    constants = _constants(parameters)
+    inputs = [(r.time, r.displacement - o, _warm_state(constants, r, o, n))
+              for r, o, n in zip(records, offsets, warm_cycles, strict=True)]
+    return _forces(constants, inputs)
+
+
+def _constants(p: MixElementParameters) -> tuple:
+    return (p.k_e1, p.k_e2, p.z_2, p.f_f_max, p.k_v, p.relaxation_time)
 
 
 def _forces(constants, inputs) -> list:
-    """The law's force along each (time, z, lead) input, warm-up included."""
+    """The law's force along each (time, z, initial state or None) input."""
     if len(inputs) <= _FLOAT_RECORDS:
-        return [_float_force(constants, z, time) for time, z, _ in inputs]
+        return [_run(constants, z, time, state)[0] for time, z, state in inputs]
     n = max(time.size for time, _, _ in inputs)
-    # shorter inputs are padded with their first sample in front (the virgin
-    # state's step to it, then steps of zero length and zero motion, which
-    # leave the law's state unchanged), so that every record ends on the last
-    # row
-    time = np.stack([np.pad(t, (n - t.size, 0), mode="edge") for t, _, _ in inputs],
+    # shorter records are padded with their last sample: a step of zero
+    # length and zero motion leaves the law's state unchanged
+    time = np.stack([np.pad(t, (0, n - t.size), mode="edge") for t, _, _ in inputs],
                     axis=1)
-    z = np.stack([np.pad(z, (n - z.size, 0), mode="edge") for _, z, _ in inputs],
+    z = np.stack([np.pad(z, (0, n - z.size), mode="edge") for _, z, _ in inputs],
                  axis=1)
-    zeros = np.zeros(len(inputs))
-    state = (time[0], zeros, zeros, zeros, zeros, zeros, zeros)
+    starts = [_virgin(t) if s is None else s for t, _, s in inputs]
+    state = tuple(np.array(component) for component in zip(*starts, strict=True))
     force = np.empty_like(z)
     for i in range(n):
         force[i], _, _, _, state = mix_element_kernel(constants, state, z[i], time[i],
                                                       ARRAY_MATH)
-    return [force[n - t.size:, j] for j, (t, _, _) in enumerate(inputs)]
+    return [force[: t.size, j] for j, (t, _, _) in enumerate(inputs)]
 
 
-def _warmed(record: RigRecord, offset: float, cycles: int):
-    """The record's input with ``cycles`` copies of its first cycle before it.
+def _virgin(time: np.ndarray) -> tuple:
+    """The law's virgin state (at rest, no history) at the first sample."""
+    return (float(time[0]), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
-    Returns (time, z, lead): ``lead`` samples of warm-up precede the record.
+
+def _run(constants, z: np.ndarray, time: np.ndarray, state=None):
+    """The law on floats along one input: (force [N], the state at its end)."""
+    state = _virgin(time) if state is None else state
+    force = np.empty(z.size)
+    for i, (zi, ti) in enumerate(zip(z.tolist(), time.tolist(), strict=True)):
+        force[i], _, _, _, state = mix_element_kernel(constants, state, zi, ti)
+    return force, state
+
+
+def _first_cycle(record: RigRecord, offset: float):
+    """(time, z) of a record's first cycle, one period before the record."""
+    period = 1.0 / record.frequency
+    if record.time[-1] < record.time[0] + period * (1 - 1e-9):
+        raise InputError(f"{record.where}: shorter than one cycle at "
+                         f"{record.frequency:g} Hz; allowed for warm cycles: at "
+                         "least one whole cycle")
+    first = record.time < record.time[0] + period * (1 - 1e-9)
+    # the copy ends one sample step before the record's first sample
+    return record.time[first] - period, record.displacement[first] - offset
+
+
+def _warm_copies(constants, record: RigRecord, offset: float):
+    """The law run through copies of the record's first cycle, from rest.
+
+    Yields (force over the copy [N], the state after it) for each copy, the
+    last copy just before the record's first sample.
     """
-    z = record.displacement - offset
+    period = 1.0 / record.frequency
+    time, z = _first_cycle(record, offset)
+    state = None
+    while True:
+        force, state = _run(constants, z, time, state)
+        yield force, state
+        state = (state[0] - period, *state[1:])  # the next copy a period later
+
+
+def _warm_state(constants, record: RigRecord, offset: float, cycles) -> tuple | None:
+    """The law's state after ``cycles`` copies of the first cycle (0: None)."""
     if isinstance(cycles, bool) or not isinstance(cycles, int | np.integer) \
             or cycles < 0:
         raise InputError(f"{record.where}: warm_cycles={cycles!r}; allowed: an "
                          "integer >= 0")
     if not cycles:
-        return record.time, z, 0
-    period = 1.0 / record.frequency
-    first = record.time < record.time[0] + period * (1 - 1e-9)
-    if record.time[-1] < record.time[0] + period * (1 - 1e-9):
-        raise InputError(f"{record.where}: shorter than one cycle at "
-                         f"{record.frequency:g} Hz; allowed for warm cycles: at "
-                         "least one whole cycle")
-    # copy k (k = cycles ... 1) is the first cycle k periods earlier: the last
-    # copy ends one sample step before the record's first sample
-    shifts = -period * np.arange(cycles, 0, -1)
-    time = np.concatenate([(record.time[first][None, :] + shifts[:, None]).ravel(),
-                           record.time])
-    warm = np.concatenate([np.tile(z[first], cycles), z])
-    return time, warm, time.size - z.size
+        return None
+    for count, (_, state) in enumerate(_warm_copies(constants, record, offset), 1):
+        if count == cycles:
+            return state
 
 
 #: Up to this many records the law runs record by record on floats (the same
 #: kernel, FLOAT_MATH): numpy's overhead on a handful of columns is larger
-#: than the arithmetic (measured: 17 times slower for one record).
+#: than the arithmetic (measured: 17 times slower for one record). A warm-up
+#: runs on floats for each record alone: the records need different numbers
+#: of cycles, and a batch would run all of them for the longest.
 _FLOAT_RECORDS = 4
 
-
-def _float_force(constants, z: np.ndarray, time: np.ndarray) -> np.ndarray:
-    """The law's force along one input, from the virgin state [N]."""
-    state = (float(time[0]), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-    force = np.empty(z.size)
-    for i, (zi, ti) in enumerate(zip(z.tolist(), time.tolist(), strict=True)):
-        force[i], _, _, _, state = mix_element_kernel(constants, state, zi, ti)
-    return force
-
-
-#: Most cycles of a record's first cycle run before it to start it on its
-#: stabilised loop; fewer when the loop repeats sooner (see
+#: Most copies of a record's first cycle run before it to start it on its
+#: stabilised loop; fewer when the loop settles sooner (see
 #: :func:`_initial_states`).
-MAX_WARM_CYCLES = 64
+MAX_WARM_CYCLES = 200
 
-#: The loop has stabilised when the force at every phase changes from one
-#: cycle to the next by less than this share of the force amplitude S z_o.
+#: The loop has settled when what is left of the start-up transient,
+#: estimated from the last two cycles' changes (a geometric decay), is below
+#: this share of the force amplitude S z_o at every phase.
 WARM_TOLERANCE = 1e-6
 
 #: Initial states of a record in the time-domain stage ([fit] start).
 INITIAL_STATES = ("auto", "rest", "cycling")
 
 
-def _initial_states(parameters: MixElementParameters, tests, start: str) -> list:
-    """Warm cycles of each test: 0 where its record started at rest.
+def _settling(constants, test) -> tuple[int, float]:
+    """Copies of a test's first cycle until its loop settles; what is left.
+
+    Returns the number of copies and the estimated transient left after
+    them [N] (above the tolerance only where :data:`MAX_WARM_CYCLES` ran
+    out).
+    """
+    tolerance = WARM_TOLERANCE * test.stiffness * test.amplitude
+    previous, change = None, math.inf
+    copies = _warm_copies(constants, test.record, test.displacement_offset)
+    for count, (force, _) in enumerate(copies, 1):
+        if previous is not None:
+            last, change = change, float(np.max(np.abs(force - previous)))
+            ratio = change / last if last > 0 else 0.0
+            left = change * ratio / (1.0 - ratio) if ratio < 1.0 else math.inf
+            if change == 0.0 or (count >= 3 and left < tolerance):
+                return count, left
+            if count == MAX_WARM_CYCLES:
+                return count, left
+        previous = force
+
+
+def _initial_states(parameters: MixElementParameters, tests, start: str):
+    """Warm cycles of each test (0 where its record started at rest); notes.
 
     A rig either records from rest (the element's virgin state) or after it
     has cycled; the stabilised cycles the fit compares differ between the
     two by what is left of the start-up transient, which the law carries
-    over several cycles at amplitudes near z_2. For "cycling" the law runs
-    the record's first cycle until the force repeats to
+    over many cycles at amplitudes near z_2. For "cycling" the law runs the
+    record's first cycle until what is left of the transient is below
     :data:`WARM_TOLERANCE` (at most :data:`MAX_WARM_CYCLES` times) before
     the record. For "auto" each record takes the start whose force fits the
     cycles that :func:`measure_record` dropped better (least squares about
-    the mean, at ``parameters``); those cycles hold the transient.
+    the mean, at ``parameters``); those cycles hold the transient. The
+    notes name the records whose loop had not settled at the limit.
     """
     if start == "rest":
-        return [0] * len(tests)
+        return [0] * len(tests), []
+    constants = _constants(parameters)
+    settling = [_settling(constants, t) for t in tests]
+    cycles = [n for n, _ in settling]
+    notes = {
+        i: f"{t.where}: the loop had not settled after {n} warm-up cycles (about "
+        f"{left / (t.stiffness * t.amplitude):.1g} of its force amplitude was left "
+        "of the start-up transient); its initial state is approximate"
+        for i, (t, (n, left)) in enumerate(zip(tests, settling, strict=True))
+        if left >= WARM_TOLERANCE * t.stiffness * t.amplitude}
+    if start == "cycling":
+        return cycles, list(notes.values())
     records = [t.record for t in tests]
     offsets = [t.displacement_offset for t in tests]
-    p = parameters
-    constants = (p.k_e1, p.k_e2, p.z_2, p.f_f_max, p.k_v, p.relaxation_time)
-    cycles = [MAX_WARM_CYCLES] * len(tests)
-    unsettled = list(range(len(tests)))
-    for probe in (16, MAX_WARM_CYCLES):  # most loops settle within 16 cycles
-        inputs = [_warmed(records[i], offsets[i], probe) for i in unsettled]
-        for i, (_, _, lead), force in zip(unsettled, inputs,
-                                          _forces(constants, inputs), strict=True):
-            change = np.abs(np.diff(force[:lead].reshape(probe, -1), axis=0)).max(
-                axis=1)
-            settled = np.flatnonzero(change < WARM_TOLERANCE * tests[i].stiffness *
-                                     tests[i].amplitude)
-            if settled.size:
-                cycles[i] = int(settled[0]) + 2
-        unsettled = [i for i in unsettled if cycles[i] == MAX_WARM_CYCLES]
-    if start == "cycling":
-        return cycles
     rest = record_force(parameters, records, offsets)
     warm = record_force(parameters, records, offsets, cycles)
 
@@ -814,8 +852,9 @@ def _initial_states(parameters: MixElementParameters, tests, start: str) -> list
         difference = test.record.force[before] - force[before]
         return float(np.sum((difference - difference.mean()) ** 2))
 
-    return [n if misfit(w, t) < misfit(r, t) else 0
-            for n, r, w, t in zip(cycles, rest, warm, tests, strict=True)]
+    chosen = [n if misfit(w, t) < misfit(r, t) else 0
+              for n, r, w, t in zip(cycles, rest, warm, tests, strict=True)]
+    return chosen, [note for i, note in notes.items() if chosen[i]]
 
 
 def _record_residuals(model: _Model, tests, warm_cycles):
@@ -1012,19 +1051,27 @@ def identify(tests, fixed=None, method: str = "auto", starts: int = 12,
     agreeing = sum(r.cost <= best.cost * (1 + 1e-6) + 1e-14 for r in results)
     estimate = harmonic_model.parameters(best.x)
     preloads = [math.nan] * len(tests)
-    warm = [0] * len(tests)
+    warm, warm_notes = [0] * len(tests), []
 
     if time_domain:
         # 2. the law on the recorded force, from the closed form's estimate
         say(f"time domain: the law on {sum(t.record.time.size for t in tests)} samples")
         estimate = estimate.replace(k_e1=estimate.k_e1 * 1.02)
-        warm = _initial_states(estimate, tests, start)
-        residuals, preload_of = _record_residuals(model, tests, warm)
-        fit = _solve(residuals, model.coordinates(estimate), model.bounds())
-        if _z2_at_bound(model, fit):  # Coulomb friction: refit with z_2 = 0
-            model, x = _coulomb(model, fit.x)
+        warm, warm_notes = _initial_states(estimate, tests, start)
+        x = model.coordinates(estimate)
+        for _ in range(3):
             residuals, preload_of = _record_residuals(model, tests, warm)
             fit = _solve(residuals, x, model.bounds())
+            if _z2_at_bound(model, fit):  # Coulomb friction: refit with z_2 = 0
+                model, x = _coulomb(model, fit.x)
+                residuals, preload_of = _record_residuals(model, tests, warm)
+                fit = _solve(residuals, x, model.bounds())
+            # the start chosen at the closed form's estimate, which holds
+            # k_e1 = k_e2, again at the fit; refitted where a choice changes
+            again, notes = _initial_states(model.parameters(fit.x), tests, start)
+            if [bool(n) for n in again] == [bool(n) for n in warm]:
+                break  # the same starts (the warm-up's length may differ a cycle)
+            warm, warm_notes, x = again, notes, fit.x
         estimate = model.parameters(fit.x)
         preloads = preload_of(fit.x)
         method_used = "time-domain"
@@ -1067,7 +1114,7 @@ def identify(tests, fixed=None, method: str = "auto", starts: int = 12,
                      else e for e in estimates]
     weighted = time_domain or bool(
         np.isfinite([t.stiffness_error for t in tests]).all())
-    warnings = _warnings(estimates, scale, weighted, tests)
+    warnings = _warnings(estimates, scale, weighted, tests) + warm_notes
     error = spread.errors()
     with np.errstate(invalid="ignore", divide="ignore"):
         correlation = np.where(np.isfinite(np.outer(error, error)),

@@ -213,6 +213,9 @@ def fit_metrics(result: Identification, figures=()) -> dict:
         # "cycling"; null for a closed-form fit
         "initial_states": {t.test: s or None for t, s in
                            zip(result.tests, result.initial_states, strict=True)},
+        # copies of each record's first cycle run before it (0: from rest)
+        "warm_cycles": {t.test: int(n) for t, n in
+                        zip(result.tests, result.warm_cycles, strict=True)},
         "residual_scale": _number(result.residual_scale),
         "degrees_of_freedom": result.degrees_of_freedom,
         "starts": result.starts, "starts_agreeing": result.starts_agreeing,

@@ -137,13 +137,41 @@ def test_a_cycling_start_is_the_tail_of_a_long_run():
         record_force(P, tails[:1], warm_cycles=[-1])
 
 
+def test_the_warm_up_runs_until_the_loop_settles(monkeypatch):
+    """0.03 mm against z_2 = 0.2 mm: the transient fades by about 0.8 a cycle.
+
+    The warm-up stops when what is left (the last change times r/(1 - r),
+    r the last two changes' ratio) is below 1e-6 of the force amplitude:
+    the record then equals the last cycles of 300 from rest to 1e-5 of it.
+    A limit too low to settle is named in the fit's warnings.
+    """
+    from railride.suspension import identification
+
+    (long,) = synthesise_records(P, [(0.03e-3, 2.0)], cycles=300,
+                                 samples_per_cycle=48)
+    (tail,) = cycling([long], 296)
+    test = measure_record(tail)
+    count, left = identification._settling(identification._constants(P), test)
+    amplitude = test.stiffness * test.amplitude
+    assert 20 < count < MAX_WARM_CYCLES and left < 1e-6 * amplitude
+    (warm,) = record_force(P, [tail], warm_cycles=[count])
+    assert np.max(np.abs(warm - long.force[-tail.time.size:])) < 1e-5 * amplitude
+    monkeypatch.setattr(identification, "MAX_WARM_CYCLES", 5)
+    records = cycling(synthesise_records(P, GRID, cycles=30, samples_per_cycle=48),
+                      26)
+    result = identify(records, bootstrap=0, starts=2, start="cycling")
+    short = [w for w in result.warnings if "had not settled after 5 warm-up" in w]
+    assert any("a0.3mm-f2Hz" in w for w in short), result.warnings
+    assert not any("a10mm" in w for w in short)  # settled in 3 or 4
+
+
 def test_records_of_a_cycling_rig_are_fitted_from_their_loop():
     """8 seeded record sets cut from long runs: the intervals cover the truth.
 
     Fitted from rest, the law starts its friction transient where the
     element had none: f_f_max and z_2 come out 0.5 % low against intervals
     of +-0.3 % and cover it in few seeds; started on the loop ("auto" picks
-    it for the small amplitudes, where the transient lasts), 6 or more of 8
+    it for every record, chosen again at the fitted element), 6 or more of 8
     (Bin(8, 0.95) gives 5 or fewer with probability 0.6 %).
     """
     hits = {"auto": dict.fromkeys(TRUTH, 0), "rest": dict.fromkeys(TRUTH, 0)}
@@ -154,10 +182,8 @@ def test_records_of_a_cycling_rig_are_fitted_from_their_loop():
             result = identify(records, bootstrap=0, starts=2, seed=seed, start=start)
             for e in result.estimates:
                 hits[start][e.name] += e.lower <= TRUTH[e.name] <= e.upper
-            if start == "auto":
-                small = [s for s, (a, _) in zip(result.initial_states, GRID,
-                                                strict=True) if a < 3e-3]
-                assert small == ["cycling"] * len(small)
+            if start == "auto":  # chosen again at the fit: every record cycling
+                assert result.initial_states == ("cycling",) * len(GRID)
     assert all(h >= 6 for h in hits["auto"].values()), hits
     assert hits["rest"]["f_f_max"] <= 4, hits
     with pytest.raises(InputError, match="start='warm'; allowed: auto, rest, cycling"):
