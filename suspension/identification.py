@@ -804,14 +804,15 @@ def _settling(constants, test) -> tuple[int, float]:
     previous, change = None, math.inf
     copies = _warm_copies(constants, test.record, test.displacement_offset)
     for count, (force, _) in enumerate(copies, 1):
+        left = math.inf
         if previous is not None:
             last, change = change, float(np.max(np.abs(force - previous)))
             ratio = change / last if last > 0 else 0.0
             left = change * ratio / (1.0 - ratio) if ratio < 1.0 else math.inf
             if change == 0.0 or (count >= 3 and left < tolerance):
                 return count, left
-            if count == MAX_WARM_CYCLES:
-                return count, left
+        if count >= MAX_WARM_CYCLES:
+            return count, left
         previous = force
 
 
