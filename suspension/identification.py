@@ -1063,7 +1063,7 @@ def identify(tests, fixed=None, method: str = "auto", starts: int = 12,
         for _ in range(3):
             residuals, preload_of = _record_residuals(model, tests, warm)
             fit = _solve(residuals, x, model.bounds())
-            if _z2_at_bound(model, fit):  # Coulomb friction: refit with z_2 = 0
+            if _z2_at_bound(model, fit, tests):  # Coulomb: refit with z_2 = 0
                 model, x = _coulomb(model, fit.x)
                 residuals, preload_of = _record_residuals(model, tests, warm)
                 fit = _solve(residuals, x, model.bounds())
@@ -1090,7 +1090,7 @@ def identify(tests, fixed=None, method: str = "auto", starts: int = 12,
             return np.clip(fit.x + step, lo, hi)
     else:
         model, fit, method_used = harmonic_model, best, "closed-form"
-        if _z2_at_bound(model, fit):  # Coulomb friction: refit with z_2 = 0
+        if _z2_at_bound(model, fit, tests):  # Coulomb: refit with z_2 = 0
             model, x = _coulomb(model, fit.x)
             fit = _solve(_harmonic_residuals(model, tests, weights), x, model.bounds())
             estimate = model.parameters(fit.x)
@@ -1180,13 +1180,28 @@ LACK_OF_FIT = 2.0
 PLAUSIBLE_STIFFNESS = (1e4, 1e8)
 
 
-def _z2_at_bound(model: _Model, fit) -> bool:
-    """True when z_2 is fitted and ends at its lower bound (Coulomb friction)."""
+#: A fitted z_2 below this share of the smallest test amplitude is Coulomb
+#: friction: the friction force reaches F_fmax within 1e-4 of the stroke
+#: after each reversal, far below what a record's samples resolve (at 48
+#: samples per cycle the first step after a reversal moves 0.2-0.9 % of the
+#: amplitude), so the data cannot tell it from 0, and the optimiser stops
+#: anywhere near its bound.
+COULOMB_SHARE = 1e-4
+
+
+def _z2_at_bound(model: _Model, fit, tests) -> bool:
+    """True when z_2 is fitted and ends at 0 in effect (Coulomb friction).
+
+    At its lower bound, or below :data:`COULOMB_SHARE` of the smallest test
+    amplitude.
+    """
     if "z_2" not in model.free:
         return False
     i = model.free.index("z_2")
     lowest = math.log(_BOUNDS["z_2"][0])
-    return bool(fit.active_mask[i] < 0) or fit.x[i] <= lowest + 1e-6
+    smallest = min(t.amplitude for t in tests)
+    return bool(fit.active_mask[i] < 0) or fit.x[i] <= lowest + 1e-6 \
+        or math.exp(fit.x[i]) < COULOMB_SHARE * smallest
 
 
 def _coulomb(model: _Model, x) -> tuple[_Model, np.ndarray]:

@@ -430,6 +430,18 @@ def test_coulomb_friction_is_fitted_with_z_2_zero():
     assert result.residual_scale == pytest.approx(1.0, abs=0.1)
 
 
+@pytest.mark.parametrize("seed", [504, 505])
+def test_coulomb_friction_near_the_bound_is_coulomb(seed):
+    """z_2 = 0 from a cycling rig, cut 26.37 cycles in: the fit stops at 1.2
+    and 2.2 nm (these seeds), 13 and 120 % above the 1e-9 m bound, which was
+    "not determined"; below 1e-4 of the smallest amplitude it is Coulomb."""
+    truth = P.replace(z_2=0.0)
+    records = cycling(synthesise_records(truth, GRID, cycles=31, samples_per_cycle=48,
+                                         noise=0.005, seed=seed), 26.37)
+    z_2 = identify(records, bootstrap=0, starts=2).estimate("z_2")
+    assert (z_2.value, z_2.status) == (0.0, "at bound") and "Coulomb" in z_2.note
+
+
 def test_an_undetermined_branch_has_open_intervals_and_a_warning():
     """c_v = 20 N s/m: the Maxwell branch adds 10 N at most, below the noise."""
     records = synthesise_records(P.replace(c_v=20.0), GRID, cycles=4,
