@@ -513,7 +513,11 @@ class Identification:
         """One row per parameter: value, standard error, intervals, status."""
         from ..frames import frame
 
-        return frame({
+        return frame(self.parameter_columns(), "parameter")
+
+    def parameter_columns(self) -> dict:
+        """The parameter table as columns (name to list), without pandas."""
+        return {
             "parameter": [e.name for e in self.estimates],
             "unit": [e.unit for e in self.estimates],
             "value": [e.value for e in self.estimates],
@@ -524,13 +528,17 @@ class Identification:
             "bootstrap_upper_95": [e.bootstrap_upper for e in self.estimates],
             "status": [e.status for e in self.estimates],
             "note": [e.note for e in self.estimates],
-        }, "parameter")
+        }
 
     def tests_frame(self):
         """One row per test: measured and fitted S and D, offsets, cycles."""
         from ..frames import frame
 
-        return frame({
+        return frame(self.test_columns(), "test")
+
+    def test_columns(self) -> dict:
+        """The tests table as columns (name to list), without pandas."""
+        return {
             "test": [t.test for t in self.tests],
             "source": [t.source for t in self.tests],
             "amplitude [m]": [t.amplitude for t in self.tests],
@@ -548,7 +556,7 @@ class Identification:
             "preload [N]": list(self.preloads),
             "initial state": list(self.initial_states),
             "warm-up cycles": list(self.warm_cycles) or [0] * len(self.tests),
-        }, "test")
+        }
 
     def correlation_frame(self):
         """The correlation matrix of the fitted coordinates."""

@@ -24,6 +24,7 @@ from ...suspension.records import read_records
 from ..config.inputs import input_files
 from ..config.loader import Scenario
 from ..output.files import check_run_name, check_writable, run_folder, write_json
+from ..output.tables import write_table
 
 __all__ = ["run_fit", "run_fit_scenario", "check_fit", "fit_tests", "fixed_values",
            "MAX_STARTS", "MAX_BOOTSTRAP", "ELEMENT_FILE"]
@@ -167,14 +168,26 @@ def write_fit(out: Path, scenario: Scenario, result: Identification) -> None:
     sources = [Path(t.source).name for t in result.tests]
     write_element_file(out / ELEMENT_FILE, result.parameters,
                        element_comments(result, sources))
-    result.to_pandas().to_csv(out / "parameters.csv")
-    tests = result.tests_frame()
-    tests["source"] = sources
-    tests.to_csv(out / "tests.csv")
-    result.correlation_frame().to_csv(out / "correlation.csv")
+    # plain CSV (pandas is optional): NaN as an empty cell, as pandas writes it
+    write_table(out / "parameters.csv", _rows(result.parameter_columns()))
+    write_table(out / "tests.csv", _rows({**result.test_columns(), "source": sources}))
+    names = ["k_e1/k_e2" if n == "ratio" else n for n in result.free]
+    write_table(out / "correlation.csv", _rows(
+        {"": names, **{n: list(column) for n, column in
+                       zip(names, result.correlation.T, strict=True)}}))
     figures = draw_fit(out, result)
     write_json(out / "metrics.json", fit_metrics(result, figures))
     fit_report(out, scenario, result, figures)
+
+
+def _rows(columns: dict) -> list[dict]:
+    """Columns (name to list) as rows, NaN as an empty cell."""
+    def cell(value):
+        return "" if isinstance(value, float) and value != value else value
+
+    names = list(columns)
+    return [dict(zip(names, map(cell, row), strict=True))
+            for row in zip(*columns.values(), strict=True)]
 
 
 def _number(x: float) -> float | None:

@@ -67,6 +67,30 @@ def test_the_shipped_fit_returns_the_reference_set(tmp_path, shipped):
     assert again["parameters"] == metrics["parameters"]
 
 
+def test_the_fit_scenario_runs_without_pandas(tmp_path, shipped, monkeypatch):
+    """pandas is optional: the README's base install runs every shipped kind.
+
+    A fit's run folder wrote its tables through pandas, and failed with a
+    traceback on the base install. Without pandas (``import pandas`` fails)
+    it writes the same tables.
+    """
+    import sys
+
+    monkeypatch.setitem(sys.modules, "pandas", None)
+    with pytest.raises(ImportError):
+        import pandas  # noqa: F401
+    code = main(["run", str(shipped("element_fit")), "--results", str(tmp_path),
+                 "--run", "r", "--quiet"])
+    assert code == 0
+    out = tmp_path / "element_fit" / "r"
+    parameters = (out / "parameters.csv").read_text().splitlines()
+    assert parameters[0].startswith("parameter,unit,value,standard_error,lower_95")
+    assert len(parameters) == 7 and parameters[1].startswith("k_e1,N/m,6")
+    tests = (out / "tests.csv").read_text().splitlines()
+    assert len(tests) == 13 and tests[0].endswith("initial state,warm-up cycles")
+    assert (out / "correlation.csv").read_text().startswith(",k_e2,k_e1/k_e2,z_2,")
+
+
 def test_fit_on_the_command_line(records, tmp_path, capsys):
     output = tmp_path / "fitted.toml"
     code = main(["fit", str(records), "--bootstrap", "20", "--output", str(output),
