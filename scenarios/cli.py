@@ -560,9 +560,9 @@ def main(argv: list[str] | None = None) -> int:
         cannot do as asked), printed in one line; 130 after Ctrl-C or an
         interrupted sweep; 143 after SIGTERM, which stops the command as
         Ctrl-C pressed twice does (:func:`railride.interrupts.terminate`);
-        1 for a sweep with failed points or a lost sweep worker, or a full
-        disk (named in one line); 141 when the reader of the standard
-        output went away. Any other
+        2 also for a full disk (named in one line, as a run's results
+        are); 1 for a sweep with failed points or a lost sweep worker; 141
+        when the reader of the standard output went away. Any other
         exception propagates with its traceback (a bug, not a user error).
     """
     import signal
@@ -595,12 +595,15 @@ def main(argv: list[str] | None = None) -> int:
 def _main(argv: list[str] | None) -> int:
     parser = build_parser()
     try:
-        args = parser.parse_args(argv)
-        with warnings.catch_warnings():
-            # railride's warnings reach the user once each, as one line
-            warnings.simplefilter("default", RailrideWarning)
-            warnings.showwarning = _one_line_warning
-            return args.func(args)
+        try:
+            args = parser.parse_args(argv)
+            with warnings.catch_warnings():
+                # railride's warnings reach the user once each, as one line
+                warnings.simplefilter("default", RailrideWarning)
+                warnings.showwarning = _one_line_warning
+                return args.func(args)
+        finally:  # a buffered standard output fails here, not at exit
+            sys.stdout.flush()
     except (InputError, SimulationError) as error:
         print(_one_line("railride: error: ", error), file=sys.stderr)
         return 2
@@ -620,9 +623,9 @@ def _main(argv: list[str] | None) -> int:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 141
     except OSError as error:  # a full disk: the environment, not a bug
-        import errno
+        from .output.files import _NO_SPACE
 
-        if error.errno not in (errno.ENOSPC, errno.EDQUOT):
+        if error.errno not in _NO_SPACE:
             raise
         where = error.filename
         if where is None:  # the standard output; its flush at exit would fail too
@@ -630,7 +633,7 @@ def _main(argv: list[str] | None) -> int:
             where = "the standard output"
         print(f"railride: error: cannot write {where}: {error.strerror}; free some "
               "space or write elsewhere", file=sys.stderr)
-        return 1
+        return 2
 
 
 if __name__ == "__main__":

@@ -151,14 +151,22 @@ def test_python_m_railride_is_the_command(tmp_path):
 
 @pytest.mark.skipif(not os.path.exists("/dev/full"), reason="needs /dev/full")
 def test_a_full_output_device_is_one_line(tmp_path):
-    """``railride list > /dev/full``: exit 1 and one line, no traceback."""
+    """``railride list > /dev/full``: exit 2 and one line, no traceback."""
     import subprocess
     import sys
 
-    with open("/dev/full", "w") as full:
-        done = subprocess.run([sys.executable, "-m", "railride", "list"], stdout=full,
-                              stderr=subprocess.PIPE, text=True, cwd=tmp_path)
-    assert done.returncode == 1
-    assert done.stderr == ("railride: error: cannot write the standard output: No "
-                           "space left on device; free some space or write "
-                           "elsewhere\n")
+    # buffered (a shell's default) and unbuffered (PYTHONUNBUFFERED=1): the
+    # write fails at the flush or in print
+    for unbuffered in ("", "1"):
+        env = {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}
+        if unbuffered:
+            env["PYTHONUNBUFFERED"] = unbuffered
+        for command in (["list"], ["validate", "ride_quality"]):
+            with open("/dev/full", "w") as full:
+                done = subprocess.run([sys.executable, "-m", "railride", *command],
+                                      stdout=full, stderr=subprocess.PIPE, text=True,
+                                      cwd=tmp_path, env=env)
+            assert done.returncode == 2, (command, unbuffered, done.stderr)
+            assert done.stderr == ("railride: error: cannot write the standard "
+                                   "output: No space left on device; free some "
+                                   "space or write elsewhere\n"), command
