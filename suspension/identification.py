@@ -1188,12 +1188,11 @@ LACK_OF_FIT = 2.0
 PLAUSIBLE_STIFFNESS = (1e4, 1e8)
 
 
-#: A fitted z_2 below this share of the smallest test amplitude is Coulomb
-#: friction: the friction force reaches F_fmax within 1e-4 of the stroke
-#: after each reversal, far below what a record's samples resolve (at 48
-#: samples per cycle the first step after a reversal moves 0.2-0.9 % of the
-#: amplitude), so the data cannot tell it from 0, and the optimiser stops
-#: anywhere near its bound.
+#: A fitted z_2 below this share of the smallest test amplitude, and not
+#: determined by the data, is Coulomb friction: the optimiser stops anywhere
+#: near its bound in a direction the data barely see (a Coulomb element
+#: from a cycling rig ended at 1.2-2.2 nm). A small z_2 the data do
+#: determine (8 nm against 0.1 mm tests, +-7 %) stays as fitted.
 COULOMB_SHARE = 1e-4
 
 
@@ -1201,15 +1200,21 @@ def _z2_at_bound(model: _Model, fit, tests) -> bool:
     """True when z_2 is fitted and ends at 0 in effect (Coulomb friction).
 
     At its lower bound, or below :data:`COULOMB_SHARE` of the smallest test
-    amplitude.
+    amplitude with a standard error of its logarithm above
+    :data:`DETERMINED_BELOW` (not determined).
     """
     if "z_2" not in model.free:
         return False
     i = model.free.index("z_2")
     lowest = math.log(_BOUNDS["z_2"][0])
-    smallest = min(t.amplitude for t in tests)
-    return bool(fit.active_mask[i] < 0) or fit.x[i] <= lowest + 1e-6 \
-        or math.exp(fit.x[i]) < COULOMB_SHARE * smallest
+    if bool(fit.active_mask[i] < 0) or fit.x[i] <= lowest + 1e-6:
+        return True
+    if math.exp(fit.x[i]) >= COULOMB_SHARE * min(t.amplitude for t in tests):
+        return False
+    dof = fit.fun.size - fit.x.size
+    scale = math.sqrt(2 * fit.cost / dof) if dof > 0 else math.nan
+    error = _spread(fit.jac, scale).errors()[i]
+    return not error <= DETERMINED_BELOW
 
 
 def _coulomb(model: _Model, x) -> tuple[_Model, np.ndarray]:

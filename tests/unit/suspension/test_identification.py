@@ -434,12 +434,23 @@ def test_coulomb_friction_is_fitted_with_z_2_zero():
 def test_coulomb_friction_near_the_bound_is_coulomb(seed):
     """z_2 = 0 from a cycling rig, cut 26.37 cycles in: the fit stops at 1.2
     and 2.2 nm (these seeds), 13 and 120 % above the 1e-9 m bound, which was
-    "not determined"; below 1e-4 of the smallest amplitude it is Coulomb."""
+    "not determined"; below 1e-4 of the smallest amplitude and not
+    determined, it is Coulomb."""
     truth = P.replace(z_2=0.0)
     records = cycling(synthesise_records(truth, GRID, cycles=31, samples_per_cycle=48,
                                          noise=0.005, seed=seed), 26.37)
     z_2 = identify(records, bootstrap=0, starts=2).estimate("z_2")
     assert (z_2.value, z_2.status) == (0.0, "at bound") and "Coulomb" in z_2.note
+
+
+def test_a_small_z_2_the_data_determine_is_not_coulomb():
+    """z_2 = 8 nm against tests from 0.1 mm: below 1e-4 of the smallest
+    amplitude, but determined (+-7 %): fitted, not replaced by 0."""
+    grid = [(a * 1e-3, f) for a in (0.1, 0.3, 1, 3, 10) for f in (0.5, 2, 8)]
+    records = synthesise_records(P.replace(z_2=8e-9), grid, cycles=4,
+                                 samples_per_cycle=48, noise=0.005, seed=1)
+    z_2 = identify(records, bootstrap=0, starts=4).estimate("z_2")
+    assert z_2.status == "determined" and z_2.lower <= 8e-9 <= z_2.upper, z_2
 
 
 def test_an_undetermined_branch_has_open_intervals_and_a_warning():
