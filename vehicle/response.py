@@ -52,8 +52,8 @@ class VehicleResponse:
     pitch : numpy.ndarray
         Carbody rigid pitch, nose up positive [rad].
     bending : numpy.ndarray
-        First symmetric bending modal coordinate (mode shape 2 at the ends)
-        [m].
+        First symmetric bending modal coordinate (mode shape 2 at the ends;
+        the lowest flexible mode of a carbody that has none) [m].
     bogie_bounce, bogie_pitch : numpy.ndarray
         Front and rear bogie, shape (2, n) [m], [rad].
     element_names : tuple of str
@@ -89,7 +89,7 @@ class VehicleResponse:
         Wheelset positions ahead of the carbody centre, leading first [m].
     carbody_modes : numpy.ndarray or None
         Every flexible modal coordinate of the carbody, shape (N, n), the
-        first being ``bending`` [m per unit shape].
+        one named "bending" being ``bending`` [m per unit shape].
     mode_names : tuple of str
         The carbody's flexible modes ("bending", "antisymmetric bending").
     floor_positions : tuple of float
@@ -164,7 +164,7 @@ class VehicleResponse:
                     out[f"{f.name}_wheelset{j + 1} [{unit}]"] = row
             elif f.name == "carbody_modes":
                 for name, row in zip(self.mode_names, value, strict=True):
-                    if name == "bending" and np.array_equal(row, self.bending):
+                    if name == "bending":
                         continue  # the "bending [m]" column already
                     out[f"carbody_mode_{name.replace(' ', '_')} [{unit}]"] = row
             elif f.name == "acceleration_floor":

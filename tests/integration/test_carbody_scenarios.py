@@ -6,6 +6,7 @@ import shutil
 from importlib import resources
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import railride
@@ -54,6 +55,23 @@ def test_a_ride_with_modes_from_a_file(tmp_path):
     # the first bending mode is the "bending" column, once
     names = header.strip().split(",")
     assert "bending [m]" in names and "carbody_mode_bending [m]" not in names
+    # a file whose first mode is torsion: "bending [m]" is the bending mode
+    # (it was the first mode of any kind) and no column is written twice
+    text = EXAMPLE.read_text()
+    assert "\n1,bending," in text
+    (tmp_path / "torsion.csv").write_text(text.replace("\n1,bending,", "\n1,torsion,"))
+    (tmp_path / "torsion.toml").write_text(RIDE.replace("modes.csv", "torsion.csv")
+                                           .replace('"own_carbody"', '"torsion"'))
+    assert main(["run", str(tmp_path / "torsion.toml"), "--results",
+                 str(tmp_path / "out"), "--run", "r", "--quiet"]) == 0
+    series = tmp_path / "out" / "torsion" / "r" / "timeseries.csv"
+    with series.open() as handle:
+        names = handle.readline().strip().split(",")
+    assert len(names) == len(set(names)) and "carbody_mode_bending [m]" not in names
+    table = np.loadtxt(series, delimiter=",", skiprows=1)
+    bending = table[:, names.index("bending [m]")]
+    torsion = table[:, names.index("carbody_mode_torsion [m]")]
+    assert not np.allclose(bending, torsion)
     scenario = railride.load_scenario(tmp_path / "ride.toml")
     coach = railride.scenarios.config.build.coach_parameters(scenario.values)
     carbody = coach.carbody_modes

@@ -304,6 +304,10 @@ class _Readout:
                       if self.floor_positions else None)
         self.to_modal = np.linalg.inv(carbody.transform)
         self.mode_names = carbody.carbody.mode_names()
+        # "bending" is the first symmetric bending mode, wherever it lies
+        # among the carbody's modes (the lowest one where it has none)
+        self.bending = (self.mode_names.index("bending")
+                        if "bending" in self.mode_names else 0)
         self.bogie = [bogie_transform(a) for a in model.element_offsets]
 
 
@@ -340,7 +344,7 @@ def _collect(model: CoachModel, data: dict, readout: _Readout) -> VehicleRespons
         acceleration_rear=rear,
         bounce=modal[:, 0],
         pitch=modal[:, 1],
-        bending=modal[:, 2],
+        bending=modal[:, 2 + readout.bending],
         carbody_modes=modal[:, 2:].T,
         mode_names=readout.mode_names,
         floor_positions=readout.floor_positions,
