@@ -468,7 +468,7 @@ def check_band_unset(track: Mapping) -> None:
     for key in ("band_min", "band_max"):
         if track[key] != TRACK[key].default:
             raise InputError(
-                f"[track] {key} = {track[key]:g} m bounds a synthesised level's "
+                f"[track] {key} = {track[key]:.10g} m bounds a synthesised level's "
                 "wavelengths; a measured profile_file is used as recorded (not "
                 "filtered); allowed: leave band_min and band_max out, or filter "
                 "the file to the band first")

@@ -21,8 +21,8 @@ from .build import carbody_modes_path, profile_path
 from .loader import Scenario, element_file_path, line_of
 from .schema import thaw
 
-__all__ = ["InputFile", "file_digest", "input_files", "scenario_inputs", "identity",
-           "NON_RESULT_FIELDS", "portable_source"]
+__all__ = ["InputFile", "copy_name", "file_digest", "input_files", "scenario_inputs",
+           "identity", "NON_RESULT_FIELDS", "portable_source"]
 
 #: Scenario values that do not change any point's result: they are left out
 #: of a sweep's identity, so editing them resumes the same sweep (a test
@@ -56,21 +56,26 @@ class InputFile:
 
     @property
     def copy_name(self) -> str:
-        """Its name inside a run folder's ``inputs/``: "<key>-<file name>".
-
-        A file that is such a copy already (a run folder's own scenario run
-        again) keeps its name, so rerunning a run folder is idempotent.
-        """
-        prefix = f"{self.key.split('.')[-1]}-"
-        name = self.path.name
-        if name.startswith(prefix) and self.path.parent.name == "inputs":
-            return name
-        return prefix + name
+        """Its name inside a run folder's ``inputs/`` (see :func:`copy_name`)."""
+        return copy_name(self.key, self.path)
 
     def record(self) -> dict:
         """Plain values for ``inputs.json``."""
         return {"path": str(self.path), "sha256": self.sha256, "size": self.size,
                 "copy": f"inputs/{self.copy_name}"}
+
+
+def copy_name(key: str, path: Path) -> str:
+    """An input's name inside a run folder's ``inputs/``: "<key>-<file name>".
+
+    A file that is such a copy already (a run folder's own scenario run
+    again) keeps its name, so rerunning a run folder is idempotent.
+    """
+    prefix = f"{key.split('.')[-1]}-"
+    path = Path(path)
+    if path.name.startswith(prefix) and path.parent.name == "inputs":
+        return path.name
+    return prefix + path.name
 
 
 def file_digest(path: Path) -> tuple[str, int]:

@@ -21,7 +21,7 @@ from ...suspension.identification import (
     measure_record,
 )
 from ...suspension.records import read_records
-from ..config.inputs import input_files
+from ..config.inputs import copy_name, input_files
 from ..config.loader import Scenario
 from ..output.files import check_run_name, check_writable, run_folder, write_json
 from ..output.tables import write_table
@@ -163,9 +163,9 @@ def write_fit(out: Path, scenario: Scenario, result: Identification) -> None:
     from ..output.fit_figures import draw_fit
     from ..output.reports import fit_report
 
-    # the record files by name: the folder keeps each under inputs/ (names
-    # are distinct, see _paths), so it does not depend on where they were
-    sources = [Path(t.source).name for t in result.tests]
+    # the record files as the folder keeps them, inputs/records-<name> (names
+    # are distinct, see _paths): it does not depend on where they were
+    sources = [f"inputs/{copy_name('fit.records', t.source)}" for t in result.tests]
     write_element_file(out / ELEMENT_FILE, result.parameters,
                        element_comments(result, sources))
     # plain CSV (pandas is optional): NaN as an empty cell, as pandas writes it

@@ -49,9 +49,10 @@ def test_the_shipped_fit_returns_the_reference_set(tmp_path, shipped):
         assert (out / name).stat().st_size > 20_000
     report = (out / "report.md").read_text()
     assert "| k_e1 |" in report and "parameters_file" in report
-    # the records by file name (the folder keeps a copy), not where they were
+    # the records as the folder keeps them, not where they were
     tests = (out / "tests.csv").read_text()
-    assert tests.count(",rig_records_example.csv,") == 12 and str(tmp_path) not in tests
+    assert tests.count(",inputs/records-rig_records_example.csv,") == 12
+    assert str(tmp_path) not in tests
     assert str(shipped("element_fit").parent) not in \
         (out / "fitted_element.toml").read_text()
     # the example records are synthesised from rest: each is seen to start so
