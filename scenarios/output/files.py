@@ -148,6 +148,10 @@ def writable(results: str | Path, error: OSError) -> InputError:
     """
     where = error.filename or results
     reason = error.strerror or str(error)
+    if error.errno in _NO_SPACE + _NOT_WRITABLE:
+        # the system's words for it: h5py's strerror holds its internals
+        # (file descriptors, buffer addresses) after them
+        reason = os.strerror(error.errno)
     if error.errno in _NO_SPACE:
         return InputError(f"cannot write results to {where}: {reason}; free some "
                           "space or choose another --results folder")
@@ -279,6 +283,17 @@ def write_run_record(folder: Path, scenario: Scenario, references,
     atomic_write_text(folder / "references.md", references_text(references))
 
 
+def _wrote_results(staging: Path, record: set) -> bool:
+    """True when the block wrote a non-empty file besides the run's record.
+
+    A file it failed to create, on a full disk, is not worth keeping.
+    """
+    if not staging.exists():
+        return False
+    return any(p.name not in record and (p.is_dir() or p.stat().st_size > 0)
+               for p in staging.iterdir())
+
+
 @contextmanager
 def run_folder(scenario: Scenario, results: str | Path, run: str | None,
                references, keep_incomplete: bool = False):
@@ -298,7 +313,8 @@ def run_folder(scenario: Scenario, results: str | Path, run: str | None,
         If the block fails or is interrupted, keep what it wrote as
         ``<run>.incomplete`` beside where the run would have been (a long
         line's streamed time series, marked incomplete inside) instead of
-        removing it.
+        removing it; a block that wrote nothing but empty files leaves
+        nothing.
 
     Yields
     ------
@@ -323,10 +339,11 @@ def run_folder(scenario: Scenario, results: str | Path, run: str | None,
         )
         _chmod_folder(staging)
         write_run_record(staging, scenario, references)
+        record = {p.name for p in staging.iterdir()}
         try:
             yield staging
         except BaseException:
-            if keep_incomplete and staging.exists():
+            if keep_incomplete and _wrote_results(staging, record):
                 kept, n = final.with_name(f"{run}.incomplete"), 1
                 while kept.exists():  # an earlier one is kept too
                     n += 1

@@ -367,3 +367,27 @@ def test_write_errors_say_the_results_cannot_be_written(tmp_path, code, message)
             run_folder(load_scenario(scenario(tmp_path)), tmp_path / "res", "a", []):
         raise OSError(code, os.strerror(code), str(tmp_path / "res" / "x"))
     assert not (tmp_path / "res").exists()
+
+
+def test_a_run_that_could_not_create_its_files_keeps_nothing(tmp_path):
+    """A line keeps a stopped run as ``.incomplete``, unless all it wrote is an
+    empty file (h5py failing to create it on a full disk); and the message is
+    the system's words, not h5py's internals after them."""
+    from railride.scenarios.output.files import run_folder
+
+    loaded = load_scenario(scenario(tmp_path))
+    inner = ("Unable to synchronously create file (file write failed: time = Mon, "
+             "filename = 'x.h5', file descriptor = 3, errno = 28, error message = "
+             "'No space left on device', buf = 0x564ff)")
+    with pytest.raises(InputError) as error, \
+            run_folder(loaded, tmp_path / "res", "a", [], keep_incomplete=True) as out:
+        (out / "timeseries.h5").touch()
+        raise OSError(errno.ENOSPC, inner, str(out / "timeseries.h5"))
+    assert str(error.value).endswith("timeseries.h5: No space left on device; free "
+                                     "some space or choose another --results folder")
+    assert not (tmp_path / "res").exists()
+    with pytest.raises(KeyboardInterrupt), \
+            run_folder(loaded, tmp_path / "res", "b", [], keep_incomplete=True) as out:
+        (out / "timeseries.h5").write_bytes(b"\x89HDF")
+        raise KeyboardInterrupt
+    assert (tmp_path / "res" / loaded.name / "b.incomplete" / "timeseries.h5").exists()
