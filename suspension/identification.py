@@ -558,17 +558,20 @@ class Identification:
             "warm-up cycles": list(self.warm_cycles) or [0] * len(self.tests),
         }
 
+    @property
+    def labels(self) -> list[str]:
+        """The fitted coordinates as tables name them, in ``free`` order.
+
+        "k_e1/k_e2" for the ratio.
+        """
+        return ["k_e1/k_e2" if n == "ratio" else n for n in self.free]
+
     def correlation_frame(self):
         """The correlation matrix of the fitted coordinates."""
         from ..frames import require_pandas
 
         pd = require_pandas()
-        names = [_label(n) for n in self.free]
-        return pd.DataFrame(self.correlation, index=names, columns=names)
-
-
-def _label(coordinate: str) -> str:
-    return "k_e1/k_e2" if coordinate == "ratio" else coordinate
+        return pd.DataFrame(self.correlation, index=self.labels, columns=self.labels)
 
 
 # --- the model -------------------------------------------------------------

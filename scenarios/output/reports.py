@@ -477,7 +477,7 @@ def fit_report(out: Path, scenario, result, figures: list[str]) -> None:
             f"{test.stiffness / 1e3:.5g} | {s / 1e3:.5g} | {value(test.damping)} | "
             f"{d:.4g} | {test.dropped} / {test.cycles} | {value(preload)} | "
             f"{state or '-'} |")
-    names = [n if n != "ratio" else "k_e1/k_e2" for n in result.free]
+    names = result.labels
     lines += ["", "Correlation of the fitted logarithms:", "",
               "| | " + " | ".join(names) + " |", "|---" * (len(names) + 1) + "|"]
     lines += [f"| {name} | " + " | ".join(f"{c:+.3f}" for c in row) + " |"

@@ -171,7 +171,7 @@ def write_fit(out: Path, scenario: Scenario, result: Identification) -> None:
     # plain CSV (pandas is optional): NaN as an empty cell, as pandas writes it
     write_table(out / "parameters.csv", _rows(result.parameter_columns()))
     write_table(out / "tests.csv", _rows({**result.test_columns(), "source": sources}))
-    names = ["k_e1/k_e2" if n == "ratio" else n for n in result.free]
+    names = result.labels
     write_table(out / "correlation.csv", _rows(
         {"": names, **{n: list(column) for n, column in
                        zip(names, result.correlation.T, strict=True)}}))
@@ -217,8 +217,7 @@ def fit_metrics(result: Identification, figures=()) -> dict:
             "bootstrap_lower_95": _number(e.bootstrap_lower),
             "bootstrap_upper_95": _number(e.bootstrap_upper), "status": e.status,
             "note": e.note} for e in result.estimates],
-        "correlation": {"coordinates": [c if c != "ratio" else "k_e1/k_e2"
-                                        for c in result.free],
+        "correlation": {"coordinates": result.labels,
                         "matrix": [[_number(c) for c in row]
                                    for row in result.correlation.tolist()]},
         "tests": len(result.tests),
