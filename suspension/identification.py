@@ -45,7 +45,7 @@ import numpy as np
 
 from ..errors import InputError
 from .harmonic import MIN_AMPLITUDE, harmonic_response
-from .law import ARRAY_MATH, mix_element_kernel
+from .law import ARRAY_MATH, MixElementLaw, mix_element_kernel
 from .parameters import PARAMETER_UNITS, MixElementParameters
 from .rig import loop_measures
 
@@ -699,14 +699,10 @@ def record_force(parameters: MixElementParameters, records, offsets=None,
     """
     offsets = [0.0] * len(records) if offsets is None else offsets
     warm_cycles = [0] * len(records) if warm_cycles is None else warm_cycles
-    constants = _constants(parameters)
+    constants = MixElementLaw(parameters).constants
     inputs = [(r.time, r.displacement - o, _warm_state(constants, r, o, n))
               for r, o, n in zip(records, offsets, warm_cycles, strict=True)]
     return _forces(constants, inputs)
-
-
-def _constants(p: MixElementParameters) -> tuple:
-    return (p.k_e1, p.k_e2, p.z_2, p.f_f_max, p.k_v, p.relaxation_time)
 
 
 def _forces(constants, inputs) -> list:
@@ -843,7 +839,7 @@ def _initial_states(parameters: MixElementParameters, tests, start: str):
     """
     if start == "rest":
         return [0] * len(tests), []
-    constants = _constants(parameters)
+    constants = MixElementLaw(parameters).constants
     settling = [_settling(constants, t) for t in tests]
     cycles = [n for n, _ in settling]
     notes = {
