@@ -800,26 +800,26 @@ WARM_TOLERANCE = 1e-6
 INITIAL_STATES = ("auto", "rest", "cycling")
 
 
-def _settling(constants, test) -> tuple[int, float]:
+def _settling(constants, test) -> tuple[int, float, tuple]:
     """Copies of a test's first cycle until its loop settles; what is left.
 
-    Returns the number of copies and the estimated transient left after
-    them [N] (above the tolerance only where :data:`MAX_WARM_CYCLES` ran
-    out).
+    Returns the number of copies, the estimated transient left after them
+    [N] (above the tolerance only where :data:`MAX_WARM_CYCLES` ran out)
+    and the law's state after them.
     """
     tolerance = WARM_TOLERANCE * test.stiffness * test.amplitude
     previous, change = None, math.inf
     copies = _warm_copies(constants, test.record, test.displacement_offset)
-    for count, (force, _) in enumerate(copies, 1):
+    for count, (force, state) in enumerate(copies, 1):
         left = math.inf
         if previous is not None:
             last, change = change, float(np.max(np.abs(force - previous)))
             ratio = change / last if last > 0 else 0.0
             left = change * ratio / (1.0 - ratio) if ratio < 1.0 else math.inf
             if change == 0.0 or (count >= 3 and left < tolerance):
-                return count, left
+                return count, left, state
         if count >= MAX_WARM_CYCLES:
-            return count, left
+            return count, left, state
         previous = force
 
 
@@ -841,19 +841,22 @@ def _initial_states(parameters: MixElementParameters, tests, start: str):
         return [0] * len(tests), []
     constants = MixElementLaw(parameters).constants
     settling = [_settling(constants, t) for t in tests]
-    cycles = [n for n, _ in settling]
+    cycles = [n for n, _, _ in settling]
     notes = {
         i: f"{t.where}: the loop had not settled after {n} warm-up cycles (about "
         f"{left / (t.stiffness * t.amplitude):.1g} of its force amplitude was left "
         "of the start-up transient); its initial state is approximate"
-        for i, (t, (n, left)) in enumerate(zip(tests, settling, strict=True))
+        for i, (t, (n, left, _)) in enumerate(zip(tests, settling, strict=True))
         if left >= WARM_TOLERANCE * t.stiffness * t.amplitude}
     if start == "cycling":
         return cycles, list(notes.values())
-    records = [t.record for t in tests]
-    offsets = [t.displacement_offset for t in tests]
-    rest = record_force(parameters, records, offsets)
-    warm = record_force(parameters, records, offsets, cycles)
+    def forces(states):  # each record from rest (None) or a warm-up's state
+        return _forces(constants, [
+            (t.record.time, t.record.displacement - t.displacement_offset, state)
+            for t, state in zip(tests, states, strict=True)])
+
+    rest = forces([None] * len(tests))
+    warm = forces([state for _, _, state in settling])  # the warm-ups not run again
 
     def misfit(force, test):
         before = test.record.time < test.start - 1e-12
@@ -1074,6 +1077,8 @@ def identify(tests, fixed=None, method: str = "auto", starts: int = 12,
                 model, x = _coulomb(model, fit.x)
                 residuals, preload_of = _record_residuals(model, tests, warm)
                 fit = _solve(residuals, x, model.bounds())
+            if start != "auto":  # "rest" and "cycling" choose nothing
+                break
             # the start chosen at the closed form's estimate, which holds
             # k_e1 = k_e2, again at the fit; refitted where a choice changes
             again, notes = _initial_states(model.parameters(fit.x), tests, start)

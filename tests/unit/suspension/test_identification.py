@@ -151,7 +151,7 @@ def test_the_warm_up_runs_until_the_loop_settles(monkeypatch):
                                  samples_per_cycle=48)
     (tail,) = cycling([long], 296)
     test = measure_record(tail)
-    count, left = identification._settling(MixElementLaw(P).constants, test)
+    count, left, _ = identification._settling(MixElementLaw(P).constants, test)
     amplitude = test.stiffness * test.amplitude
     assert 20 < count < MAX_WARM_CYCLES and left < 1e-6 * amplitude
     (warm,) = record_force(P, [tail], warm_cycles=[count])
