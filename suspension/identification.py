@@ -1114,9 +1114,7 @@ def identify(tests, fixed=None, method: str = "auto", starts: int = 12,
             return _solve(sub, fit.x, model.bounds()).x
 
     say(f"uncertainty: Jacobian and {bootstrap} bootstrap replicates")
-    dof = fit.fun.size - fit.x.size
-    scale = math.sqrt(2 * fit.cost / dof) if dof > 0 else math.nan
-    spread = _spread(fit.jac, scale)
+    dof, scale, spread = _fit_spread(fit)
     # a linearised replicate needs a Jacobian of full rank
     replicates = bootstrap if spread.full_rank or not time_domain else 0
     boot = _bootstrap(refit, tests, replicates, rng, len(model.free))
@@ -1168,6 +1166,13 @@ class _Spread:
         return self.null.size == 0
 
 
+def _fit_spread(fit) -> tuple[int, float, _Spread]:
+    """A least-squares fit's degrees of freedom, residual scale and spread."""
+    dof = fit.fun.size - fit.x.size
+    scale = math.sqrt(2 * fit.cost / dof) if dof > 0 else math.nan
+    return dof, scale, _spread(fit.jac, scale)
+
+
 def _spread(jacobian: np.ndarray, scale: float) -> _Spread:
     """s^2 (J^T J)^-1 by the SVD, singular directions set apart."""
     _, singular, vt = np.linalg.svd(jacobian, full_matrices=False)
@@ -1215,10 +1220,7 @@ def _z2_at_bound(model: _Model, fit, tests) -> bool:
         return True
     if math.exp(fit.x[i]) >= COULOMB_SHARE * min(t.amplitude for t in tests):
         return False
-    dof = fit.fun.size - fit.x.size
-    scale = math.sqrt(2 * fit.cost / dof) if dof > 0 else math.nan
-    error = _spread(fit.jac, scale).errors()[i]
-    return not error <= DETERMINED_BELOW
+    return not _fit_spread(fit)[2].errors()[i] <= DETERMINED_BELOW
 
 
 def _coulomb(model: _Model, x) -> tuple[_Model, np.ndarray]:
