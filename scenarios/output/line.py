@@ -115,13 +115,6 @@ def write_line(out: Path, scenario, survey) -> None:
 # ---------------------------------------------------------------------------
 # geometry repairs
 
-def _repair(event) -> dict:
-    """One row of :data:`REPAIRS_FILE`."""
-    return dict(zip(REPAIR_COLUMNS, (event.chainage, event.length, event.line,
-                                     event.kind, event.action, event.describe()),
-                    strict=True))
-
-
 def repair_rows(events) -> list[dict]:
     """Every repair of a measured geometry as a row of :data:`REPAIRS_FILE`.
 
@@ -141,7 +134,8 @@ def repair_rows(events) -> list[dict]:
         "distance"), "action" ("interpolated", "split", "averaged",
         "dropped", "not run", "shortened") and the sentence of the report.
     """
-    return [_repair(e) for e in events]
+    return [dict(zip(REPAIR_COLUMNS, (e.chainage, e.length, e.line, e.kind, e.action,
+                                      e.describe()), strict=True)) for e in events]
 
 
 def _counts(events) -> list[tuple[tuple[str, str], int]]:
@@ -474,7 +468,7 @@ def _repairs_text(survey) -> list[str]:
 
 
 def line_report(out: Path, scenario, survey, figures: list[str],
-                tables: list[str] | None = None) -> None:
+                tables: list[str]) -> None:
     """``report.md`` of a line run.
 
     Parameters
@@ -486,12 +480,8 @@ def line_report(out: Path, scenario, survey, figures: list[str],
     survey : LineSurvey
         What the run found.
     figures, tables : list of str
-        The figures and tables written in ``out`` (file names); without
-        ``tables``, those the run folder holds.
+        The figures and tables written in ``out`` (file names).
     """
-    if tables is None:
-        tables = [name for name in ("sections.csv", "hot_spots.csv", "comfort.csv",
-                                    REPAIRS_FILE) if (out / name).exists()]
     t = survey.totals
     km = sum(b - a for a, b in survey.pieces) / 1e3
     lines = [
