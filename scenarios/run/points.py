@@ -11,10 +11,11 @@ Every list in a coach scenario ([track] spectra and seeds, [run] speeds,
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
 
-from ...errors import InputError
+from ...errors import InputError, RailrideWarning
 from ...units import Allowed, checked_value
 from ...vehicle.linear.carbody import check_floor_positions
 from ..config.build import (
@@ -179,10 +180,6 @@ def check_point(values: Mapping, point: RunPoint, base_dir=None,
         secondary.kelvin_voigt(coach)  # a friction-dominated element has none
     flats = wheel_defects(values, coach)
     if flats and values["track"]["model"] == "contact":
-        import warnings
-
-        from ...errors import RailrideWarning
-
         warnings.warn(RailrideWarning(
             "a wheel flat on [track] model = 'contact' (a rigid rail): the Hertz "
             "contact dissipates nothing, so the impact and its bouncing are damped "
