@@ -434,12 +434,22 @@ def test_too_few_cycles_and_the_wrong_frequency_are_named():
         measure_record(wrong)
 
 
-def test_a_loop_that_never_repeats_is_named():
-    (record,) = synthesise_records(P, [(10e-3, 1.0)], cycles=5)
-    drifting = record.__class__(record.test, "rig.csv", 1.0, record.time,
-                                record.displacement,
-                                record.force * (1 + 0.05 * record.time))
-    with pytest.raises(InputError, match="never stabilises"):
+@pytest.mark.parametrize("per_cycle", [100, 16])
+def test_a_loop_that_never_repeats_is_named(per_cycle):
+    """A loop whose force grows 3 % a cycle, noise-free, is not stabilised.
+
+    The allowance on top of the 1 % tolerance is 4 sigma of the noise.
+    Estimated within each cycle, the noise read the loop's curvature: it
+    allowed 0.6 % more on noise-free records at 100 samples per cycle, 19-20 %
+    at 16, and this loop was measured as stabilised at both. Between cycles,
+    a steady growth leaves no second difference, so the allowance is the
+    tolerance alone.
+    """
+    (record,) = synthesise_records(P, [(10e-3, 1.0)], cycles=6,
+                                   samples_per_cycle=per_cycle)
+    drifting = replace(record, source="rig.csv",
+                       force=record.force * (1 + 0.03 * record.time))
+    with pytest.raises(InputError, match=r"never stabilises.*allowed 1 %"):
         measure_record(drifting)
 
 
