@@ -117,7 +117,7 @@ class LineSurvey:
         The line's rms, 0.4-10 Hz rms and maximum, N_MVZ per point, the 5-s
         blocks and the rated duration [s].
     hot_spots : list of dict
-        The worst sections by their largest 0.4-10 Hz maximum.
+        The worst sections by their largest 0.4-10 Hz maximum at any point.
     comfort : dict
         "time" [s], "chainage" [m] and Cc per point [m/s^2], every second.
     events : list

@@ -47,7 +47,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ...errors import InputError, UnitError
+from ...errors import InputError, InputTypeError, UnitError
 from ...inputfile import check_input_file, write_new_file
 from ...units import dimension_of, parse_quantity
 from .carbody import MODE_KINDS, Carbody, CarbodyMode
@@ -425,15 +425,32 @@ def carbody_modes_text(data: dict, comments=()) -> str:
     return out.getvalue()
 
 
-def write_carbody_modes(path, data: dict, comments=()) -> Path:
+def write_carbody_modes(path, data: dict | Carbody, comments=()) -> Path:
     """Write a new carbody modes file (whole; never over an existing one).
+
+    Parameters
+    ----------
+    path : str or Path
+        The new file.
+    data : dict or Carbody
+        Plain data (:func:`modes_from_nastran_punch`, :func:`carbody_data`),
+        or a carbody (:func:`read_carbody_modes`, ``free_free_beam``), written
+        at its own points.
+    comments : sequence of str
+        Lines written as ``# comment`` below the format line.
 
     Raises
     ------
     InputError
-        For data a reader would refuse (:func:`check_carbody_data`), or a
-        file that exists.
+        For data a reader would refuse (:func:`check_carbody_data`), data of
+        another type, or a file that exists.
     """
+    if isinstance(data, Carbody):
+        data = carbody_data(data)
+    elif not isinstance(data, dict):
+        raise InputTypeError(f"write_carbody_modes(): data is a "
+                             f"{type(data).__name__}; allowed: a Carbody or the "
+                             "plain data of one (a dict, as carbody_data gives)")
     check_carbody_data(data)
     return write_new_file(path, carbody_modes_text(data, comments),
                           "carbody modes file")

@@ -316,6 +316,15 @@ def test_file_round_trip_and_units(tmp_path):
                                np.array(data["shapes"]).T, rtol=1e-15)
     with pytest.raises(InputError, match="exists already"):
         write_carbody_modes(path, data)
+    # the carbody the reader gives is written again as it was read
+    again = read_carbody_modes(write_carbody_modes(tmp_path / "again.csv", carbody))
+    assert again.points == carbody.points
+    np.testing.assert_array_equal(again.shapes(list(data["points"].values())),
+                                  carbody.shapes(list(data["points"].values())))
+    assert [m.frequency for m in again.modes] == [m.frequency for m in carbody.modes]
+    with pytest.raises(InputError, match="data is a str; allowed: a Carbody"):
+        write_carbody_modes(tmp_path / "no.csv", "modes.csv")
+    assert not (tmp_path / "no.csv").exists()
     # other units of the right kind: tonnes, mm, kHz, mm/mm
     text = (carbody_modes_text(data)
             .replace("# mass [kg] = ", "# mass [t] = 0.001*")
