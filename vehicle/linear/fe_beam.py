@@ -34,6 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...errors import InputError
+from ...units import Allowed, checked_value, parse_quantity
 
 __all__ = ["BeamModes", "free_free_beam"]
 
@@ -106,13 +107,14 @@ def free_free_beam(length: float, mass_per_length: float | Callable,
 
     Parameters
     ----------
-    length : float
-        Length L [m].
-    mass_per_length : float or callable
-        Mass per length [kg/m], or a function of x from the centre.
-    bending_stiffness : float or callable
-        EI [N*m^2], or a function of x from the centre.
-    point_masses : sequence of (float, float)
+    length : float or str
+        Length L [m] ("24.5 m").
+    mass_per_length : float, str or callable
+        Mass per length [kg/m] ("1.3 t/m"), or a function of x from the
+        centre [kg/m].
+    bending_stiffness : float, str or callable
+        EI [N*m^2] ("2e9 N*m^2"), or a function of x from the centre [N*m^2].
+    point_masses : sequence of (float or str, float or str)
         (position x from the centre [m], mass [kg]) of each point mass.
     modes : int
         Flexible modes returned, 1 to 20 [-].
@@ -130,8 +132,14 @@ def free_free_beam(length: float, mass_per_length: float | Callable,
         For a non-positive length, property or mass, a point mass off the
         beam, or a number of modes or elements outside the range.
     """
-    if not (math.isfinite(length) and length > 0):
-        raise InputError(f"length={length!r} m; allowed: > 0 m")
+    owner = "free_free_beam()"
+    length = checked_value("length", length, Allowed("m"), owner)
+    if not callable(mass_per_length):
+        mass_per_length = checked_value("mass_per_length", mass_per_length,
+                                        Allowed("kg/m"), owner)
+    if not callable(bending_stiffness):
+        bending_stiffness = checked_value("bending_stiffness", bending_stiffness,
+                                          Allowed("N*m^2"), owner)
     if int(modes) != modes or not 1 <= modes <= 20:
         raise InputError(f"modes={modes!r}; allowed: 1 to 20")
     if int(elements) != elements or elements % 2 or not 20 <= elements <= 2000:
@@ -155,9 +163,9 @@ def free_free_beam(length: float, mass_per_length: float | Callable,
         stiffness[dofs, dofs] += ei[e] * k_e
         mass[dofs, dofs] += m[e] * m_e
     for position, point in point_masses:
-        if not (math.isfinite(point) and point > 0):
-            raise InputError(f"point mass {point!r} kg; allowed: > 0 kg")
-        if not (math.isfinite(position) and abs(position) <= length / 2):
+        point = checked_value("point mass", point, Allowed("kg"), owner)
+        position = parse_quantity(position, "m", f"{owner} point mass position")
+        if not abs(position) <= length / 2:
             raise InputError(f"point mass at x = {position!r} m is off the beam; "
                              f"allowed: -{length / 2:g} to {length / 2:g} m")
         element, local, _ = _locate(nodes, np.array([position]))

@@ -99,15 +99,28 @@ def test_non_uniform_mass_and_two_point_masses_converge_and_are_classified():
     assert even.kinds[:2] == ("symmetric bending", "antisymmetric bending")
 
 
+def test_units_are_read_from_strings():
+    """The same beam given in SI numbers and in other units, to round-off."""
+    si = free_free_beam(L, M_L, EI, point_masses=[(3.0, 500.0)], modes=2)
+    given = free_free_beam(f"{L * 1000!r} mm", f"{M_L / 1000!r} t/m",
+                           f"{EI / 1000!r} kN*m^2", [("3 m", "0.5 t")], modes=2)
+    np.testing.assert_allclose(given.frequency, si.frequency, rtol=1e-12)
+
+
 @pytest.mark.parametrize(("kwargs", "message"), [
-    ({"length": 0.0}, "length=0.0 m"),
-    ({"mass_per_length": -1.0}, "mass_per_length must be finite and > 0"),
+    ({"length": 0.0}, "length=0 m is out of range; allowed: length > 0 m"),
+    ({"length": "24 kg"}, "wrong kind of unit"),
+    ({"mass_per_length": -1.0}, "mass_per_length=-1 kg/m is out of range"),
+    ({"mass_per_length": lambda x: -x ** 0}, "mass_per_length must be finite and > 0"),
+    ({"bending_stiffness": "2e9 N/m"}, "bending_stiffness: '2e9 N/m' has the wrong"),
     ({"point_masses": [(20.0, 100.0)]}, "off the beam"),
-    ({"point_masses": [(0.0, -5.0)]}, "point mass -5.0 kg"),
+    ({"point_masses": [("0 kg", 100.0)]}, "point mass position: '0 kg'"),
+    ({"point_masses": [(0.0, -5.0)]}, "point mass=-5 kg is out of range"),
     ({"modes": 0}, "modes=0"),
     ({"elements": 101}, "an even number"),
 ])
 def test_bad_beams_are_refused(kwargs, message):
+    """Each refusal names the argument and the allowed values."""
     args = {"length": L, "mass_per_length": M_L, "bending_stiffness": EI, **kwargs}
     with pytest.raises(InputError, match=message):
         free_free_beam(**args)
