@@ -122,3 +122,7 @@ def test_exudyn_rig_rejects_bad_input():
         rig.run_exudyn_rig(P, 1e-3, 1.0, steps_per_cycle=4)
     with pytest.raises(ValueError, match="allowed: frequency > 0 Hz"):
         rig.run_exudyn_rig(P, 1e-3, -1.0)
+    with pytest.raises(ValueError, match="spectral_radius='0.6' is invalid"):
+        rig.run_exudyn_rig(P, 1e-3, 1.0, spectral_radius="0.6")
+    with pytest.raises(TypeError, match="post_newton is a str; allowed: a function"):
+        rig.run_exudyn_rig(P, 1e-3, 1.0, post_newton="yes")

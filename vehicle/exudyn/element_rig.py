@@ -25,7 +25,7 @@ from exudyn.itemInterface import (
 )
 
 from ... import interrupts
-from ...errors import InputError, SimulationError
+from ...errors import InputError, InputTypeError, SimulationError
 from ...suspension import COMPONENT_NAMES, MixElementLaw, MixElementParameters
 from ...suspension.rig import (
     CycleLoop,
@@ -135,10 +135,16 @@ def run_exudyn_rig(
     """
     z_o, f, steps_per_cycle = check_rig_input(amplitude, frequency, steps_per_cycle,
                                               max_cycles, tolerance)
-    if not 0.0 <= spectral_radius <= 1.0:
+    if not (isinstance(spectral_radius, float | int) and not isinstance(
+            spectral_radius, bool) and 0.0 <= spectral_radius <= 1.0):
         raise InputError(
-            f"spectral_radius={spectral_radius} is invalid; allowed: 0 to 1"
+            f"spectral_radius={spectral_radius!r} is invalid; allowed: a number "
+            "from 0 to 1"
         )
+    if post_newton is not None and not callable(post_newton):
+        raise InputTypeError(f"post_newton is a {type(post_newton).__name__}; "
+                             "allowed: a function (mbs, t) -> [error, "
+                             "recommended_step], or None")
     period = 1.0 / f
     system, mbs, connectors = _build_rig(parameters, z_o, f, symbolic)
     try:
