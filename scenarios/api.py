@@ -31,7 +31,7 @@ from .config import sections
 from .config.build import track_profile
 from .config.loader import resolve_section
 from .run.collection import RunCollection, rate_run
-from .run.points import check_flats
+from .run.points import check_flats, check_ramp_rated
 
 __all__ = ["coach", "track", "run", "modes", "fit"]
 
@@ -290,6 +290,11 @@ def run(coach: CoachParameters | str | None = None, track: TrackProfile | None =
     check_floor_positions(params, timing["floor_positions"])
     for secondary in secondaries:
         check_coach_secondary(params, secondary)
+    if track.height.any():  # a level rail fades in nothing
+        for speed in timing["speeds"]:
+            check_ramp_rated(track.ramp_length, speed, timing["run_in"], params,
+                             "the track's ramp_length", "railride.run() run_in",
+                             stacklevel=3)
     runs = []
     for speed in timing["speeds"]:
         for secondary, name in zip(secondaries, labels, strict=True):

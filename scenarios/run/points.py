@@ -33,7 +33,7 @@ from .collection import Rating, Run, plan_run, simulate_run
 from .resources import DEFAULT_MAX_MEMORY, check_resources, estimate_run
 
 __all__ = ["RunPoint", "grid", "check_point", "run_point", "simulate_point",
-           "PROFILE_MARGIN", "MEASURED"]
+           "check_ramp_rated", "PROFILE_MARGIN", "MEASURED"]
 
 #: Profile length beyond the distance run [m]: the spline's last sample.
 PROFILE_MARGIN = 1.0
@@ -220,19 +220,29 @@ def _check_ramp(values: Mapping, point: RunPoint, coach) -> None:
             f"ramp_length = {ramp:g} m, which fades it in with the irregularity "
             "and scales it down; allowed without this warning: a defect after "
             "the ramp (or a shorter ramp)"), stacklevel=3)
-    if not ramp or (point.spectrum == "none" and not track["profile_file"]):
+    if point.spectrum == "none" and not track["profile_file"]:
         return
+    check_ramp_rated(ramp, point.speed, run["run_in"], coach, "[track] ramp_length",
+                     "[run] run_in", stacklevel=4)
+
+
+def check_ramp_rated(ramp: float, speed: float, run_in: float, coach,
+                     ramp_key: str, run_in_key: str, stacklevel: int = 2) -> None:
+    """Warn where the rear wheelset is still on the ramp when the metrics start.
+
+    ``ramp`` [m] (0: none), ``speed`` [m/s], ``run_in`` [s]; the keys name
+    them in the message (a scenario's or :func:`railride.run`'s).
+    """
     span = coach.wheelset_positions[0] - coach.wheelset_positions[-1]
-    reached = point.speed * run["run_in"] - span  # the rear wheelset's chainage
-    if ramp > reached:
+    reached = speed * run_in - span  # the rear wheelset's chainage
+    if ramp and ramp > reached:
         warnings.warn(RailrideWarning(
-            f"[track] ramp_length = {ramp:g} m: at {point.speed * 3.6:g} km/h the "
-            f"rear wheelset is at {max(reached, 0.0):g} m when the metrics start "
-            f"(after [run] run_in = {run['run_in']:g} s), so the ride metrics and "
-            "wheel-load statistics rate track still fading in; allowed without "
-            "this warning: a ramp within the run-in (a longer run_in or a "
-            "shorter ramp)"),
-            stacklevel=3)
+            f"{ramp_key} = {ramp:g} m: at {speed * 3.6:g} km/h the rear wheelset "
+            f"is at {max(reached, 0.0):g} m when the metrics start (after "
+            f"{run_in_key} = {run_in:g} s), so the ride metrics and wheel-load "
+            "statistics rate track still fading in; allowed without this "
+            "warning: a ramp within the run-in (a longer run_in or a shorter "
+            "ramp)"), stacklevel=stacklevel)
 
 
 def check_flats(flats, coach, distance: float, model: str, model_key: str,

@@ -55,6 +55,9 @@ class TrackProfile:
         joint); it is then interpolated linearly, which holds the kink
         exactly, where a spline would ring about it with a wavelength of
         two samples (a spurious input of some kHz at the wheel).
+    ramp_length : float
+        Length over which the profile fades in from its start [m] (0: it
+        does not; :meth:`ramped`).
     """
 
     distance: np.ndarray
@@ -62,6 +65,7 @@ class TrackProfile:
     description: str = ""
     level_start: bool = False
     kinked: bool = False
+    ramp_length: float = 0.0
     _spline: object = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -134,7 +138,8 @@ class TrackProfile:
             window[inside] = 0.5 * (1 - np.cos(np.pi * s[inside] / ramp_length))
         return TrackProfile(self.distance, self.height * window,
                             f"{self.description}, ramped in over {ramp_length:g} m",
-                            level_start=ramp_length > 0, kinked=self.kinked)
+                            level_start=ramp_length > 0, kinked=self.kinked,
+                            ramp_length=float(ramp_length))
 
     def scaled(self, factor: float) -> TrackProfile:
         """The profile with every height multiplied by ``factor`` (> 0)."""
@@ -142,7 +147,8 @@ class TrackProfile:
             raise InputError(f"scale factor {factor!r}; allowed: a number > 0")
         return TrackProfile(self.distance, self.height * factor,
                             f"{self.description}, heights x {factor:.6g}",
-                            level_start=self.level_start, kinked=self.kinked)
+                            level_start=self.level_start, kinked=self.kinked,
+                            ramp_length=self.ramp_length)
 
     def __add__(self, other: TrackProfile) -> TrackProfile:
         if not (other.distance.shape == self.distance.shape
@@ -151,7 +157,8 @@ class TrackProfile:
         return TrackProfile(self.distance, self.height + other.height,
                             f"{self.description} + {other.description}",
                             level_start=self.level_start and other.level_start,
-                            kinked=self.kinked or other.kinked)
+                            kinked=self.kinked or other.kinked,
+                            ramp_length=max(self.ramp_length, other.ramp_length))
 
 
 def _check_samples(s: np.ndarray, z: np.ndarray, what: str) -> None:

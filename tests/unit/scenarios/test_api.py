@@ -136,6 +136,22 @@ def test_run_checks_its_defects_before_any_simulation():
                      defect=(5000, 10))
 
 
+def test_a_ramp_the_metrics_would_rate_is_warned_of():
+    """railride.run() makes the scenario's ramp check on the track it is given.
+
+    A 2 km ramp on a 600 m run rated N_MVZ 0.32 at the centre against 0.55
+    with 20 m (a scenario; the same code). The profile carries its ramp
+    through scaling and sums.
+    """
+    track = railride.track(length=600, ramp_length="500 m")
+    assert track.ramp_length == 500.0 == track.scaled(2.0).ramp_length
+    assert (track + railride.track(length=600)).ramp_length == 500.0
+    with pytest.raises(railride.RailrideWarning, match="the track's ramp_length = "
+                       "500 m: at 160 km/h the rear wheelset is at 200.662 m when "
+                       r"the metrics start \(after railride.run\(\) run_in = 5 s\)"):
+        railride.run(track=track, distance="400 m")  # warnings are errors here
+
+
 def test_coulomb_friction_is_refused_for_the_coach_with_its_reason():
     # z_2 = 0 passed validation; the solver then failed at the first step and
     # advised a smaller time step, which does not help (0.5 ms measured)
