@@ -411,6 +411,12 @@ class _Reader:
         if len(found) > 1:
             raise InputError(f"{where}: both columns 'chainage' and 'distance'; "
                              "allowed: one of them")
+        for name in (*found, "height"):
+            if names.count(name) > 1:
+                cells = ", ".join(repr(cell.strip()) for cell, n in
+                                  zip(row, names, strict=True) if n == name)
+                raise InputError(f"{where}: {names.count(name)} columns {name!r} "
+                                 f"({cells}); allowed: one")
         if not found or "height" not in names:
             missing = "height" if found else "chainage"
             raise InputError(f"{where}: missing column {missing!r}; found columns "
@@ -491,8 +497,15 @@ class _Reader:
 
         group = file
         inner = file.get("geometry")
-        if isinstance(inner, h5py.Group) and "height" in inner:
+        names = ("chainage", "distance", "height")
+        if isinstance(inner, h5py.Group) and any(n in inner for n in names):
             group = inner
+            if any(n in file for n in names):
+                raise InputError(
+                    f"{self.path}: geometry datasets both at the root ("
+                    f"{', '.join(n for n in names if n in file)}) and in the group "
+                    f"'geometry' ({', '.join(n for n in names if n in inner)}); "
+                    "allowed: one of them")
         found = [n for n in ("chainage", "distance") if n in group]
         if len(found) != 1 or "height" not in group:
             listed = ", ".join(sorted(group)[:10]) or "none"
@@ -506,6 +519,7 @@ class _Reader:
                     data.dtype.kind not in "fiu":
                 raise InputError(f"{self.path}: {data.name!r} is not a 1-D array of "
                                  f"numbers; allowed: {_ALLOWED_FILE}")
+            _check_written(data, self.path)
             unit = data.attrs.get("unit", data.attrs.get("units", "m"))  # or CF's
             if isinstance(unit, np.ndarray) and unit.size == 1:
                 unit = unit.item()
@@ -537,8 +551,9 @@ class _Reader:
                 z = np.asarray(height[start:start + size], dtype=float) * scales[1]
             except OSError as error:  # a chunk that fails its checksum
                 raise InputError(f"{self.path}: rows {start + 1} to "
-                                 f"{start + size} cannot be read ({error}); allowed: "
-                                 "an undamaged file") from None
+                                 f"{min(start + size, chainage.shape[0])} cannot be "
+                                 f"read ({error}); allowed: an undamaged "
+                                 "file") from None
             for name, values, rule in ((found[0], c, np.isfinite(c)),
                                        ("height", z, ~np.isinf(z))):
                 if not rule.all():
@@ -824,9 +839,12 @@ def read_geometry(path: str | Path, spacing=None, max_gap="5 m",
         or a unit that is not a length; a cell that is not a number (naming
         the line and the column); a repeated or backwards chainage that is
         refused (naming the line); a file with no good samples or no stretch
-        of 4 samples; an HDF5 file truncated or damaged (a chunk failing its
-        checksum), without the two datasets, or with datasets of other shapes
-        or lengths. Every message is one line and names the file.
+        of 4 samples; two columns of one name; an HDF5 file truncated or
+        damaged (a chunk failing its checksum), with rows never written
+        (unallocated chunks, a virtual dataset's missing source), without the
+        two datasets or with them both at the root and in the group, or with
+        datasets of other shapes or lengths. Every message is one line and
+        names the file.
     """
     options = _check_options(spacing, max_gap, on_gap, repeated, backwards,
                              chunk_rows)
@@ -844,9 +862,46 @@ def read_geometry(path: str | Path, spacing=None, max_gap="5 m",
         with handle:
             return reader.read(reader.records(handle))
     except UnicodeDecodeError:
+        where = f"after line {reader.line}" if reader.line else "in its first lines"
         raise InputError(f"{path}: not a text (UTF-8) file, undecodable bytes "
-                         f"after line {reader.line}; allowed: {_ALLOWED_FILE}"
+                         f"{where}; allowed: {_ALLOWED_FILE} (saved as UTF-8)"
                          ) from None
+
+
+def _check_written(data, path: Path) -> None:
+    """Refuse an HDF5 dataset with rows never written (read as its fill value).
+
+    A logger that stops leaves a chunked dataset with its later chunks
+    unallocated, and a virtual dataset reads a missing source file: h5py
+    reads both as the fill value (0), a level track, without an error.
+    """
+    rows = data.shape[0]
+    if data.is_virtual:
+        here = path.parent
+        for source in data.virtual_sources():
+            name = source.file_name
+            if name != "." and not (here / name).is_file() and \
+                    not Path(name).is_file():
+                raise InputError(f"{path}: {data.name!r} is a virtual dataset whose "
+                                 f"source file {name!r} is missing (its rows would "
+                                 "read as the fill value); allowed: a complete file")
+        return
+    if data.chunks is None:
+        if rows and data.id.get_storage_size() == 0:
+            raise InputError(f"{path}: {data.name!r} was never written (every row "
+                             "would read as the fill value); allowed: a complete file")
+        return
+    step = data.chunks[0]
+    expected = -(-rows // step)
+    if data.id.get_num_chunks() >= expected:
+        return
+    written = {data.id.get_chunk_info(k).chunk_offset[0] // step
+               for k in range(data.id.get_num_chunks())}
+    first = next(k for k in range(expected) if k not in written)
+    raise InputError(f"{path}: {data.name!r} has {expected - len(written)} of its "
+                     f"{expected} chunks never written, from row {first * step + 1} "
+                     f"(of {rows}; they would read as the fill value, a level "
+                     "track); allowed: a complete file")
 
 
 def _read_hdf5(path: Path, reader: _Reader) -> MeasuredGeometry:

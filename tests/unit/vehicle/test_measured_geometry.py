@@ -377,6 +377,9 @@ def test_bad_options(tmp_path, options, message):
         ("chainage,level", ("# survey",), "line 2: missing column 'height'"),
         ("chainage,distance,height", (),
          "line 1: both columns 'chainage' and 'distance'"),
+        ("chainage [m],height [mm],height [m]", (),
+         r"line 1: 2 columns 'height' \('height \[mm\]', 'height \[m\]'\); "
+         "allowed: one"),
         ("chainage [s],height", (),
          "line 1: column chainage.*allowed: a length unit in brackets"),
         ("chainage,height [kg]", (), "line 1: column height.*wrong kind of unit"),
@@ -421,7 +424,8 @@ def test_bad_files(tmp_path):
     binary.write_bytes(b"chainage,height\n0,1\n\x00\x01\x02\n")
     refused(binary, "line 3: a NUL byte, not a text file")
     binary.write_bytes(b"chainage,height\n0,1\n1,\xff\xfe\n")
-    refused(binary, r"not a text \(UTF-8\) file")
+    refused(binary, r"not a text \(UTF-8\) file, undecodable bytes in its first "
+            r"lines; allowed: .* \(saved as UTF-8\)$")  # not "after line 0"
     empty = tmp_path / "empty.csv"
     empty.write_text("# nothing\n\n")
     refused(empty, "empty track geometry file")
@@ -564,6 +568,51 @@ def test_a_bad_hdf5_file_is_refused_in_one_line(tmp_path):
     s[120] = np.inf
     refused(made("inf.h5", chainage=(s, None), height=(z, None)),
             "row 121: chainage inf; allowed: a finite number$")
+    s[120] = 30.0
+
+
+def test_hdf5_rows_never_written_are_refused(tmp_path):
+    """Rows a logger never wrote read as the fill value (0): a level track.
+
+    Measured before: a height dataset of 12 001 rows with its last 7 of 13
+    chunks unallocated ran as a level track from 1.5 km on (section maxima
+    1e-5 m/s^2, D1 exactly 0) without a word; a virtual dataset whose
+    source is missing read the same way.
+    """
+    h5py = pytest.importorskip("h5py")
+    rows = _samples(0.0, 50.0)
+    s = np.array([r[0] for r in rows])
+    z = np.array([r[1] for r in rows])
+
+    def refused(path, message):
+        with pytest.raises(InputError, match=message):
+            read_geometry(path)
+
+    stopped = tmp_path / "stopped.h5"
+    with h5py.File(stopped, "w") as file:
+        file["chainage"] = s
+        file.create_dataset("height", shape=s.shape, dtype=float,
+                            chunks=(64,))[:100] = z[:100]
+    refused(stopped, r"'/height' has 2 of its 4 chunks never written, from row 129 "
+            r"\(of 201; they would read as the fill value")
+    empty = tmp_path / "empty.h5"
+    with h5py.File(empty, "w") as file:
+        file["chainage"] = s
+        file.create_dataset("height", shape=s.shape, dtype=float)  # never written
+    refused(empty, "'/height' was never written")
+    source = tmp_path / "source.h5"
+    with h5py.File(source, "w") as file:
+        file["height"] = z
+    virtual = tmp_path / "virtual.h5"
+    layout = h5py.VirtualLayout(shape=z.shape, dtype=float)
+    layout[:] = h5py.VirtualSource("source.h5", "height", shape=z.shape)
+    with h5py.File(virtual, "w") as file:
+        file["chainage"] = s
+        file.create_virtual_dataset("height", layout, fillvalue=0.0)
+    whole = read_geometry(_write_hdf5(tmp_path, rows))
+    assert read_geometry(virtual).pieces == whole.pieces  # its source beside it
+    source.unlink()
+    refused(virtual, "virtual dataset whose source file 'source.h5' is missing")
 
 
 def test_hdf5_layouts_the_reader_takes_and_their_limits(tmp_path):
@@ -598,6 +647,15 @@ def test_hdf5_layouts_the_reader_takes_and_their_limits(tmp_path):
         file.create_group("geometry")["cant"] = z
 
     assert read_geometry(made("beside.h5", beside)).pieces == reference.pieces
+
+    def twice(file):  # which of the two was meant cannot be told
+        file["chainage"], file["height"] = s, z
+        file.create_group("geometry")["chainage"] = 2 * s
+
+    with pytest.raises(InputError, match=r"geometry datasets both at the root "
+                       r"\(chainage, height\) and in the group 'geometry' "
+                       r"\(chainage\); allowed: one of them"):
+        read_geometry(made("twice.h5", twice))
 
     def dataset(file):
         file["geometry"] = np.arange(100_000.0)
