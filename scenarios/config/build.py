@@ -380,7 +380,7 @@ def check_track(track: Mapping, spectrum: str, seed: int, length: float,
                          "depression of the given depth)")
     path = profile_path(track, base_dir)
     if path is not None:
-        check_band_unset(track)
+        check_synthesis_unset(track)
         profile = measured_profile(path, max_memory)
         if profile.length < length:
             raise InputError(
@@ -465,23 +465,37 @@ def check_plausible_height(path, chainage: np.ndarray, height: np.ndarray) -> No
     if not np.any(np.abs(height) > LARGEST_PLAUSIBLE_HEIGHT):
         return
     peak = int(np.nanargmax(np.abs(height)))
+    level = float(np.nanmedian(height))
+    spread = float(np.subtract(*np.nanpercentile(height, [99.9, 0.1])))
+    if abs(level) > LARGEST_PLAUSIBLE_HEIGHT and spread < abs(level):
+        # measured: heights of 100 m +- 1 mm ramped in over 20 m from 0 threw
+        # the carbody up by 107 m, and the transient was rated
+        warnings.warn(
+            f"{path}: the profile lies about {level:g} m from zero (its median) "
+            f"and varies by {spread:g} m: it holds absolute levels or an offset, "
+            "not the level's irregularity about zero; a profile is ramped in "
+            f"from zero, so the offset is a step of {level:g} m at its start: "
+            "subtract the file's mean line first", RailrideWarning, stacklevel=2)
+        return
     warnings.warn(
         f"{path}: the profile reaches {height[peak]:g} m at {chainage[peak]:g} m; "
         "vertical irregularities are millimetres to centimetres: check the unit "
-        "(heights in m)", RailrideWarning, stacklevel=2)
+        "(heights in m) and that it holds the level's irregularity, not absolute "
+        "levels", RailrideWarning, stacklevel=2)
 
 
-def check_band_unset(track: Mapping) -> None:
-    """Refuse a wavelength band beside a measured ``profile_file``.
+def check_synthesis_unset(track: Mapping) -> None:
+    """Refuse a synthesis's band or spacing beside a measured ``profile_file``.
 
-    ``band_min`` and ``band_max`` bound the synthesised level's wavelengths;
-    a measured file is used as recorded, so a band set beside it would be
-    ignored without a word.
+    ``band_min`` and ``band_max`` bound the synthesised level's wavelengths
+    and ``spacing`` is its sample spacing; a measured file is used as
+    recorded, at its own spacing, so either set beside it would be ignored
+    without a word.
 
     Raises
     ------
     InputError
-        For ``band_min`` or ``band_max`` away from their defaults.
+        For ``band_min``, ``band_max`` or ``spacing`` away from its default.
     """
     from .sections import TRACK
 
@@ -492,6 +506,12 @@ def check_band_unset(track: Mapping) -> None:
                 "wavelengths; a measured profile_file is used as recorded (not "
                 "filtered); allowed: leave band_min and band_max out, or filter "
                 "the file to the band first")
+    if track["spacing"] != TRACK["spacing"].default:
+        raise InputError(
+            f"[track] spacing = {track['spacing']:.10g} m is a synthesised level's "
+            "sample spacing; a measured profile_file is used at its own spacing "
+            "(not resampled); allowed: leave spacing out, or resample the file "
+            "first")
 
 
 def track_profile(track: Mapping, spectrum: str, seed: int, length: float,

@@ -105,12 +105,12 @@ TRACK = {
                    doc="seeds of the synthesis"),
     "band_min": Field(3.0, unit="m", doc="shortest wavelength"),
     "band_max": Field(150.0, unit="m", doc="longest wavelength"),
-    "spacing": Field(0.25, unit="m", doc="profile sample spacing"),
+    "spacing": Field(0.25, unit="m", doc="synthesised profile sample spacing"),
     "ramp_length": Field(20.0, unit="m", doc="fade-in of the profile"),
     "profile_file": Field("", kind=str,
                           doc="measured profile CSV (distance, height), relative "
                           "to the scenario file; replaces the synthesis and is "
-                          "used as recorded (no band)"),
+                          "used as recorded (no band, its own spacing)"),
     "dip_depth": Field(0.0, unit="m", doc="isolated cosine dip depth (0: none)"),
     "dip_length": Field(10.0, unit="m", doc="isolated cosine dip length"),
     "dip_position": Field(200.0, unit="m", doc="where the dip starts"),

@@ -31,8 +31,8 @@ from ...vehicle.linear.equations import CARBODY_POINTS
 from ...vehicle.secondary import check_coach_secondary
 from ...vehicle.track.profile import check_synthesis
 from ..config.build import (
-    check_band_unset,
     check_plausible_height,
+    check_synthesis_unset,
     coach_parameters,
     profile_path,
     secondary_variant,
@@ -41,7 +41,7 @@ from ..config.loader import Scenario
 from ..output.files import check_run_name, check_writable, run_folder
 from ..output.progress import Progress
 from .collection import plan_run
-from .points import MEASURED, PROFILE_MARGIN, grid
+from .points import MEASURED, PROFILE_MARGIN, check_ramp_rated, grid
 from .resources import check_resources, estimate_line
 from .validation import validate
 
@@ -193,8 +193,9 @@ def check_line(scenario: Scenario, max_memory: int, results=None) -> str:
         _check_unused(values)
         _check_line_values(line, run, points[0].speed)
         measured = profile_path(track, scenario.base_dir) is not None
+        _check_applied(values, measured)
         if measured:
-            check_band_unset(track)
+            check_synthesis_unset(track)
         else:
             check_grading(line["stretch_length"], line["stretch_scales"],
                           line["blend_length"], track["band_max"])
@@ -202,9 +203,15 @@ def check_line(scenario: Scenario, max_memory: int, results=None) -> str:
                             (track["band_min"], track["band_max"]), track["spacing"],
                             points[0].seed)
             _check_quality_spacing(track["spacing"], "[track] spacing")
-        check_coach_secondary(coach_parameters(values),
-                              secondary_variant(values["secondary"], points[0].variant),
+        coach = coach_parameters(values)
+        check_coach_secondary(coach, secondary_variant(values["secondary"],
+                                                       points[0].variant),
                               "[element] z_2")
+        # every piece of the line starts on its ramp and is rated after run_in
+        check_ramp_rated(track["ramp_length"], points[0].speed, run["run_in"], coach,
+                         "[track] ramp_length", "[run] run_in", stacklevel=5)
+        if not measured:
+            _check_plausible_grading(track, line, points[0].spectrum)
         found, _ = line_pieces(scenario, profiles=False)
         pieces = [piece.distance for piece in found]
         for piece in found:
@@ -262,6 +269,65 @@ def _check_unused(values: Mapping) -> None:
                              "the line's geometry alone at the centre and above the "
                              f"pivots); allowed: {_toml(default)}, or a 'ride' or "
                              "'track-loading' scenario for it")
+
+
+#: [line] keys that only a synthesised line applies, and those that only a
+#: measured one does: set on the other, they are refused.
+_SYNTHESISED_ONLY = ("stretch_length", "stretch_scales", "blend_length")
+_MEASURED_ONLY = ("max_gap", "on_gap", "repeated", "backwards")
+
+
+def _check_applied(values: Mapping, measured: bool) -> None:
+    from ..config.sections import LINE
+
+    keys = _SYNTHESISED_ONLY if measured else _MEASURED_ONLY
+    def default(value, default) -> bool:  # a list is read as a tuple
+        many = isinstance(default, list | tuple)
+        return (tuple(value) if many else value) == (tuple(default) if many
+                                                     else default)
+
+    given = [key for key in keys if not default(values["line"][key], LINE[key].default)]
+    if given:
+        what = ("grade a synthesised line; a measured profile_file is run as "
+                "recorded") if measured else ("repair a measured profile_file; "
+                                              "this line is synthesised")
+        raise InputError(f"[line] {', '.join(given)} {what}; allowed: leave "
+                         f"{'them' if len(given) > 1 else 'it'} out")
+
+
+#: The roughest spectrum railride has: a grading rougher than it is warned of.
+ROUGHEST_SPECTRUM = "fra-1"
+
+
+def _check_plausible_grading(track: Mapping, line: Mapping, spectrum: str) -> None:
+    """Warn where the grading's largest factor goes beyond the roughest track.
+
+    The factor scales the spectrum's rms over the band; above the rms of
+    :data:`ROUGHEST_SPECTRUM` (US FRA class 1, the poorest class of the
+    spectra) over the same band, the line is rougher than any track the
+    spectra describe. The rms are integrated on a logarithmic grid (within
+    1e-6 of the exact integral). Measured: stretch_scales = [30] on ORE B176
+    low level gave a rail of 0.27 m and the element 0.26 m of compression,
+    and [1e9] 9e6 m, both without a word.
+    """
+    from ...vehicle.track.spectra import track_spectrum
+
+    omega = np.geomspace(2 * math.pi / track["band_max"],
+                         2 * math.pi / track["band_min"], 4001)
+
+    def rms(name: str) -> float:
+        return math.sqrt(float(np.trapezoid(track_spectrum(name).psd(omega), omega)))
+
+    own, roughest, factor = rms(spectrum), rms(ROUGHEST_SPECTRUM), \
+        max(line["stretch_scales"])
+    if own * factor > roughest * (1 + 1e-9):
+        warnings.warn(RailrideWarning(
+            f"[line] stretch_scales: the factor {factor:g} on {spectrum} gives the "
+            f"rail an rms of {own * factor * 1e3:.3g} mm over "
+            f"{track['band_min']:g}-{track['band_max']:g} m, rougher than "
+            f"{ROUGHEST_SPECTRUM} ({roughest * 1e3:.3g} mm), the poorest track of "
+            "the spectra: check the factors (allowed without this warning: up to "
+            f"{roughest / own:.3g})"), stacklevel=5)
 
 
 def _check_quality_spacing(spacing, what: str) -> None:

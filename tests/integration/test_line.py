@@ -52,9 +52,16 @@ hot_spots = 3
 """
 
 
+#: The grading of LINE, which a measured line refuses.
+GRADING = ('stretch_length = "1 km"\nstretch_scales = [0.5, 2.0]\n'
+           'blend_length = "100 m"\n')
+
+
 def line_file(tmp_path, distance="2.5 km", track="", line=""):
+    """LINE as a file; with a profile_file in ``track``, without its grading."""
+    text = LINE.replace(GRADING, "") if "profile_file" in track else LINE
     path = tmp_path / "line.toml"
-    path.write_text(LINE.format(distance=distance, track=track, line=line))
+    path.write_text(text.format(distance=distance, track=track, line=line))
     return path
 
 
@@ -188,18 +195,58 @@ def test_heights_beyond_the_plausible_are_warned_about(tmp_path):
         scenario.validate()
 
 
-def test_a_measured_line_does_not_apply_the_synthesis_spacing(tmp_path):
+def test_keys_one_kind_of_line_does_not_apply_are_refused(tmp_path):
+    """A synthesis's keys beside a measured file, a repair's on a synthesis.
+
+    Each was accepted and ignored: a measured line with spacing 0.5 m (not
+    resampled), stretch_scales = [5] (not scaled) and a 200 m stretch gave
+    sections byte for byte those of the file alone.
+    """
     path = _geometry_file(tmp_path, gap=0.0)
     measured = f'profile_file = "{path.name}"\n'
-    scenario = railride.load_scenario(line_file(
-        tmp_path, distance="3 km", track=measured + 'spacing = "1 m"'))
-    assert "1 line of 3.0 km in 1 piece(s)" in scenario.validate()
-    # a band would filter a synthesis, not the file: refused, not ignored
-    scenario = railride.load_scenario(line_file(
-        tmp_path, distance="3 km", track=measured + 'band_min = "5 m"'))
-    with pytest.raises(railride.InputError, match=r"\[track\] band_min = 5 m bounds "
-                       "a synthesised level's wavelengths"):
-        scenario.validate()
+    assert "1 line of 3.0 km in 1 piece(s)" in railride.load_scenario(
+        line_file(tmp_path, distance="3 km", track=measured)).validate()
+    for track, message in (
+            ('spacing = "1 m"', r"\[track\] spacing = 1 m is a synthesised level's "
+             "sample spacing; a measured profile_file is used at its own spacing"),
+            ('band_min = "5 m"', r"\[track\] band_min = 5 m bounds a synthesised "
+             "level's wavelengths")):
+        scenario = railride.load_scenario(line_file(tmp_path, distance="3 km",
+                                                    track=measured + track))
+        with pytest.raises(railride.InputError, match=message):
+            scenario.validate()
+    graded = tmp_path / "graded.toml"
+    graded.write_text(LINE.format(distance="3 km", track=measured, line=""))
+    with pytest.raises(railride.InputError, match=r"\[line\] stretch_length, "
+                       "stretch_scales, blend_length grade a synthesised line; a "
+                       "measured profile_file is run as recorded; allowed: leave "
+                       "them out"):
+        railride.load_scenario(graded).validate()
+    repaired = line_file(tmp_path, line='max_gap = "2 m"\non_gap = "split"')
+    with pytest.raises(railride.InputError, match=r"\[line\] max_gap, on_gap repair "
+                       "a measured profile_file; this line is synthesised"):
+        railride.load_scenario(repaired).validate()
+
+
+def test_a_ramp_the_sections_would_rate_and_an_implausible_grading_are_warned_of(
+        tmp_path):
+    """A 2.5 km ramp faded section 0's rms to 0.019 m/s^2 (0.261 with 20 m) and
+    its D1 to 0.05 mm (0.93 mm measured) without a word; stretch_scales =
+    [30] on ORE B176 low level gave a rail of 0.27 m. The limit is FRA class
+    1's rms over the band: 25.8 mm over 3-150 m, 9.01 times ORE low level's."""
+    ramped = railride.load_scenario(line_file(tmp_path, track='ramp_length = "2.5 km"'))
+    with pytest.warns(railride.RailrideWarning, match=r"\[track\] ramp_length = "
+                      r"2500 m: at 160 km/h the rear wheelset is at 200.662 m when "
+                      r"the metrics start \(after \[run\] run_in = 5 s\)"):
+        ramped.validate()
+    rough = tmp_path / "rough.toml"
+    rough.write_text(LINE.replace("stretch_scales = [0.5, 2.0]",
+                                  "stretch_scales = [0.5, 30.0]").format(
+        distance="2.5 km", track="", line=""))
+    with pytest.warns(railride.RailrideWarning, match=r"the factor 30 on ore-b176-low "
+                      r"gives the rail an rms of 85.9 mm over 3-150 m, rougher than "
+                      r"fra-1 \(25.8 mm\).*allowed without this warning: up to 9.01"):
+        railride.load_scenario(rough).validate()
 
 
 def _geometry_file(tmp_path, gap):

@@ -271,6 +271,30 @@ def test_byte_order_marks_are_read(tmp_path, capsys):
     assert main(["validate", str(path)]) == 0, capsys.readouterr().err
 
 
+@pytest.mark.parametrize(("offset", "scale", "message"), [
+    (100.0, 1.0, "the profile lies about 100 m from zero (its median) and varies "
+     "by 0.002 m: it holds absolute levels or an offset, not the level's "
+     "irregularity about zero; a profile is ramped in from zero, so the offset is "
+     "a step of 100 m at its start: subtract the file's mean line first"),
+    (0.0, 1000.0, "the profile reaches 1 m at 1.75 m; vertical irregularities are "
+     "millimetres to centimetres: check the unit (heights in m) and that it holds "
+     "the level's irregularity, not absolute levels"),
+])
+def test_implausible_measured_heights_are_diagnosed(tmp_path, capsys, offset, scale,
+                                                    message):
+    """Heights of 100 m +- 1 mm (absolute levels) were warned of as a unit slip;
+    ramped in from zero they threw the carbody up by 107 m."""
+    import numpy as np
+
+    s = np.arange(0.0, 520.0, 0.25)
+    z = offset + scale * 1e-3 * np.sin(2 * np.pi * s / 7.0)
+    rows = "\n".join(f"{a:.17g},{b:.17g}" for a, b in zip(s, z, strict=True))
+    (tmp_path / "p.csv").write_text("distance [m],height [m]\n" + rows + "\n")
+    path = write(tmp_path, BASE, track={"profile_file": '"p.csv"'})
+    assert main(["validate", str(path)]) == 0
+    assert message in capsys.readouterr().err
+
+
 def test_unit_micro_sign_and_greek_mu_alike():
     from railride.units import parse_quantity
 
