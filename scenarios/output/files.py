@@ -212,6 +212,15 @@ def _refuse_existing(final: Path) -> None:
         )
 
 
+def _free_name(final: Path, what: str) -> Path:
+    """``<run>.<what>`` beside ``final``, or ``<run>.<what>-2``, ... if taken."""
+    kept, n = final.with_name(f"{final.name}.{what}"), 1
+    while kept.exists():  # an earlier one is kept too
+        n += 1
+        kept = final.with_name(f"{final.name}.{what}-{n}")
+    return kept
+
+
 def timestamp_run_name() -> str:
     """A run name from the current UTC time, e.g. 20261212T071500Z."""
     return _dt.datetime.now(_dt.UTC).strftime("%Y%m%dT%H%M%SZ")
@@ -349,14 +358,21 @@ def run_folder(scenario: Scenario, results: str | Path, run: str | None,
             yield staging
         except BaseException:
             if keep_incomplete and _wrote_results(staging, record):
-                kept, n = final.with_name(f"{run}.incomplete"), 1
-                while kept.exists():  # an earlier one is kept too
-                    n += 1
-                    kept = final.with_name(f"{run}.incomplete-{n}")
+                kept = _free_name(final, "incomplete")
                 os.replace(staging, kept)
                 print(f"kept the incomplete run in {kept}", file=sys.stderr)
             raise
-        os.replace(staging, final)
+        try:
+            os.replace(staging, final)
+        except OSError:
+            if not final.exists():
+                raise
+            # another run of this name finished first: this one is kept beside it
+            kept = _free_name(final, "duplicate")
+            os.replace(staging, kept)
+            raise RunExistsError(
+                f"run folder {final} was made by another run while this one ran; "
+                f"this run's results are kept in {kept}") from None
     except OSError as error:
         if isinstance(error, InputError):  # RunExistsError: one line already
             raise

@@ -402,6 +402,27 @@ def test_a_run_that_could_not_create_its_files_keeps_nothing(tmp_path):
     assert (tmp_path / "res" / loaded.name / "b.incomplete" / "timeseries.h5").exists()
 
 
+def test_a_run_whose_name_another_run_took_meanwhile_keeps_its_results(tmp_path):
+    """Two runs of one --run name started together: the second to finish
+    failed with the system's ENOTEMPTY on its staging folder, and its results
+    were removed. It now says what happened and keeps them beside."""
+    from railride.errors import RunExistsError
+    from railride.scenarios.output.files import run_folder
+
+    loaded = load_scenario(scenario(tmp_path))
+    final = tmp_path / "res" / loaded.name / "race"
+    with pytest.raises(RunExistsError, match=f"run folder {final} was made by another "
+                       f"run while this one ran; this run's results are kept in "
+                       f"{final}.duplicate$"), \
+            run_folder(loaded, tmp_path / "res", "race", []) as out:
+        (out / "metrics.json").write_text("{}")
+        final.mkdir()  # the other run, finished first
+        (final / "metrics.json").write_text('{"other": 1}')
+    assert (final / "metrics.json").read_text() == '{"other": 1}'
+    assert (final.with_name("race.duplicate") / "metrics.json").read_text() == "{}"
+    assert [p.name for p in final.parent.iterdir() if p.name.startswith(".")] == []
+
+
 @pytest.mark.parametrize("command", ["run", "sweep"])
 def test_an_empty_results_folder_is_refused(tmp_path, capsys, monkeypatch, command):
     # --results "" wrote into the working directory without a word
