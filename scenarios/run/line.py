@@ -415,8 +415,12 @@ def line_pieces(scenario: Scenario, profiles: bool = True, warn: bool = True):
         if left <= rated:
             break
     if not pieces:
+        longest = max((p.length for p in geometry.pieces), default=0.0)
         raise InputError(f"{path}: no piece of the geometry is long enough for a "
-                         f"rated run ({rated:.0f} m)")
+                         f"rated run ({rated:.0f} m): {len(geometry.pieces)} "
+                         f"piece(s), the longest {longest:.4g} m (check the "
+                         "chainage's unit); allowed: a piece of at least "
+                         f"{rated:.0f} m")
     if left > PROFILE_MARGIN:  # less is run than asked (a file's full length:
         # its last metre is the spline's margin, never run)
         short = (f"[run] distance = {run['distance']:g} m asks for more than is run: "

@@ -160,10 +160,13 @@ def parse_quantity(value, unit: str, name: str = "value") -> float:
             except UnitError as error:
                 raise UnitError(f"{name}: {error}{expected}") from None
             if dims != dimension_of(unit):
+                gravity = "; g is the gram here: 1 g of acceleration is " \
+                    "9.80665 m/s^2" if unit_text.strip() == "g" and \
+                    dimension_of(unit) == dimension_of("m/s^2") else ""
                 raise UnitError(
                     f"{name}: {value!r} has the wrong kind of unit"
                     + (f" (expected {unit}{_quotient_hint(unit_text, unit)})"
-                       if unit else expected))
+                       if unit else expected) + gravity)
             result = number * scale
         else:
             result = number

@@ -397,6 +397,18 @@ def test_bad_line_scenarios_are_refused_in_one_line(tmp_path, change, message):
     assert not (tmp_path / "results").exists()
 
 
+def test_a_geometry_too_short_for_a_run_says_how_long_it_is(tmp_path):
+    # a file of metres labelled [mm] was refused without its length
+    rows = "\n".join(f"{k * 250.0!r},0.0" for k in range(13))  # 3 m in mm
+    (tmp_path / "mm.csv").write_text("chainage [mm],height [m]\n" + rows + "\n")
+    scenario = railride.load_scenario(line_file(tmp_path, track='profile_file = '
+                                                '"mm.csv"'))
+    with pytest.raises(InputError, match=r"mm.csv: no piece of the geometry is long "
+                       r"enough for a rated run \(445 m\): 1 piece\(s\), the longest "
+                       r"3 m \(check the chainage's unit\)"):
+        scenario.validate()
+
+
 def test_a_line_too_large_names_its_segment(tmp_path):
     # memory is held per segment: a segment of the whole line (1000 km) was
     # refused with advice to shorten the distance or raise the output step

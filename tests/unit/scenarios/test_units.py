@@ -43,6 +43,9 @@ def test_parse(text, unit, si):
         ("660 kNm", "N/m", r"\(expected N/m, as 'kN/m' is\)$"),
         ("5 mms", "m/s", r"\(expected m/s, as 'm/ms' or 'mm/s' are\)$"),
         ("160 kg", "m/s", r"\(expected m/s\)$"),  # no quotient of kg is a speed
+        ("0.25 g", "m/s^2", r"\(expected m/s\^2\); g is the gram here: 1 g of "
+                            r"acceleration is 9.80665 m/s\^2$"),
+        ("0.25 g", "N", r"\(expected N\)$"),
         ("10 furlong", "m", "k: unknown unit 'furlong'"),
         ("fast", "m/s", "does not start with a number"),
         (True, "m", "is not a number"),
