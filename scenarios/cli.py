@@ -541,8 +541,16 @@ def _report_stop() -> int:
     return 130
 
 
+#: The warnings this command has printed: each once, from whichever check
+#: makes it (a speed above any train's is checked by validation and the run).
+_warned: set[str] = set()
+
+
 def _one_line_warning(message, category, filename, lineno, file=None, line=None):
-    print(_one_line("railride: warning: ", message), file=sys.stderr)
+    text = _one_line("railride: warning: ", message)
+    if text not in _warned:
+        _warned.add(text)
+        print(text, file=sys.stderr)
 
 
 def _one_line(prefix: str, error: BaseException) -> str:
@@ -569,6 +577,7 @@ def main(argv: list[str] | None = None) -> int:
 
     global _reported
     _reported = False
+    _warned.clear()
     interrupts.fresh()
     command = argv is None and threading.current_thread() is threading.main_thread()
     if command:  # the process's command; a caller of main() keeps its own Ctrl-C

@@ -117,8 +117,11 @@ class Scenario:
         InputError
             If the scenario fails :meth:`validate`: nothing runs.
         """
-        return KINDS[self.kind].run_function()(self, results, run, progress,
-                                               max_memory)
+        from ..output.files import recording_warnings
+
+        with recording_warnings():  # an archived run says what it was warned of
+            return KINDS[self.kind].run_function()(self, results, run, progress,
+                                                   max_memory)
 
     def validate(self, max_memory: int | None = None, results=None) -> str:
         """Make every check a run makes before it starts; returns what it checked.

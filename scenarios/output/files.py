@@ -212,6 +212,60 @@ def _refuse_existing(final: Path) -> None:
         )
 
 
+#: The railride warnings shown while a scenario runs (:func:`recording_warnings`).
+_shown: list[str] | None = None
+
+
+@contextmanager
+def recording_warnings():
+    """Record the RailrideWarnings shown within the block, beside showing them.
+
+    A run folder that closes within the block lists them in
+    ``warnings.json`` and under "Warnings" at the end of its report, and a
+    sweep's summary under the same heading (:func:`warning_lines`): an
+    archived run says what it was warned of (a measured profile of
+    implausible height, a speed above any train's). Warnings a helper
+    process shows (:mod:`..run.background`) are not among them.
+    """
+    import warnings
+
+    from ...errors import RailrideWarning
+
+    global _shown
+    before, show = _shown, warnings.showwarning
+    shown = _shown = []
+
+    def record(message, category, filename, lineno, file=None, line=None):
+        text = " ".join(str(message).split())
+        if issubclass(category, RailrideWarning) and text not in shown:
+            shown.append(text)
+        show(message, category, filename, lineno, file, line)
+
+    warnings.showwarning = record
+    try:
+        yield shown
+    finally:
+        warnings.showwarning, _shown = show, before
+
+
+def warning_lines() -> list[str]:
+    """A report's "Warnings" section (markdown lines), or none."""
+    if not _shown:
+        return []
+    return ["", "## Warnings", "", *(f"- {text}" for text in _shown)]
+
+
+def _record_warnings(folder: Path) -> None:
+    """``warnings.json`` and the report's "Warnings" section, where any were shown."""
+    if not _shown:
+        return
+    write_json(folder / "warnings.json", {"warnings": list(_shown)})
+    report = folder / "report.md"
+    if report.exists():
+        atomic_write_text(report, report.read_text(encoding="utf-8").rstrip("\n")
+                          + "\n" + "\n".join(warning_lines()) + "\n")
+
+
 def _free_name(final: Path, what: str) -> Path:
     """``<run>.<what>`` beside ``final``, or ``<run>.<what>-2``, ... if taken."""
     kept, n = final.with_name(f"{final.name}.{what}"), 1
@@ -358,10 +412,13 @@ def run_folder(scenario: Scenario, results: str | Path, run: str | None,
             yield staging
         except BaseException:
             if keep_incomplete and _wrote_results(staging, record):
+                with contextlib.suppress(OSError):
+                    _record_warnings(staging)
                 kept = _free_name(final, "incomplete")
                 os.replace(staging, kept)
                 print(f"kept the incomplete run in {kept}", file=sys.stderr)
             raise
+        _record_warnings(staging)
         try:
             os.replace(staging, final)
         except OSError:

@@ -10,7 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ...suspension import PARAMETER_UNITS
-from .files import atomic_write_text
+from .files import atomic_write_text, warning_lines
 
 __all__ = ["ride_report", "comparison_report", "sweep_summary", "element_report",
            "track_loading_report", "loading_lines"]
@@ -272,7 +272,7 @@ def sweep_summary(folder: Path, scenario, n_points: int, rows: list[dict],
     lines += ["", f"Overall: {verdict}" + (
         " (every point that ran is within the limits; the failed or missing "
         "ones are not rated)" if verdict == "INCOMPLETE" else ""), "",
-              "Figures: " + ", ".join(f"`{f}`" for f in figures)]
+              "Figures: " + ", ".join(f"`{f}`" for f in figures)] + warning_lines()
     atomic_write_text(folder / "summary.md", "\n".join(lines) + "\n")
     return verdict
 

@@ -25,7 +25,7 @@ from ...vehicle.ride.statistical_evaluation import (
 )
 from ..run.test_zone import evaluate_zone, quantity_value, zone_quantities
 from .figures import new_figure, save_figure
-from .files import atomic_write_text
+from .files import atomic_write_text, warning_lines
 from .tables import write_table
 
 __all__ = ["write_zone_outputs", "zone_figures", "zone_dossier"]
@@ -154,7 +154,7 @@ def _summary(folder, scenario, n_points, rows, evaluation, verdict, figures):
             f"{r['variant']}: {r['error']}" for r in failed]
     lines += ["", f"Overall: {'PASS' if verdict else 'FAIL'}", "",
               "Figures: " + ", ".join(f"`{f}`" for f in figures),
-              "", "The dossier: `dossier.html` (self-contained)."]
+              "", "The dossier: `dossier.html` (self-contained)."] + warning_lines()
     atomic_write_text(folder / "summary.md", "\n".join(lines) + "\n")
 
 

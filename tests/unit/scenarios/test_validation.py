@@ -295,6 +295,29 @@ def test_implausible_measured_heights_are_diagnosed(tmp_path, capsys, offset, sc
     assert message in capsys.readouterr().err
 
 
+@pytest.mark.exudyn
+def test_a_runs_warnings_are_kept_in_its_folder(tmp_path, capsys):
+    """The warnings went to stderr only: an archived run said nothing of them.
+    And each is printed once (the speed was, by validation and the run)."""
+    import json
+
+    path = write(tmp_path, BASE, run={"speeds": '["450 km/h"]',
+                                      "distance": '"1200 m"'})
+    assert main(["run", str(path), "--results", str(tmp_path / "res"), "--run", "w",
+                 "--quiet", "--in-process"]) == 0
+    shown = [line.removeprefix("railride: warning: ") for line in
+             capsys.readouterr().err.splitlines() if "warning" in line]
+    assert len(shown) == 1 and "speed 450 km/h is above any passenger" in shown[0]
+    out = tmp_path / "res" / "h" / "w"
+    assert json.loads((out / "warnings.json").read_text()) == {"warnings": shown}
+    assert (out / "report.md").read_text().endswith(f"## Warnings\n\n- {shown[0]}\n")
+    assert main(["run", str(write(tmp_path, BASE)), "--results", str(tmp_path / "res"),
+                 "--run", "quiet", "--quiet", "--in-process"]) == 0
+    assert not (tmp_path / "res" / "h" / "quiet" / "warnings.json").exists()
+    quiet = tmp_path / "res" / "h" / "quiet"
+    assert "Warnings" not in (quiet / "report.md").read_text()
+
+
 def test_unit_micro_sign_and_greek_mu_alike():
     from railride.units import parse_quantity
 
