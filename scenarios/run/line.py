@@ -199,6 +199,14 @@ def check_line(scenario: Scenario, max_memory: int, results=None) -> str:
         else:
             check_grading(line["stretch_length"], line["stretch_scales"],
                           line["blend_length"], track["band_max"])
+            if line["blend_length"] < track["band_min"]:
+                warnings.warn(RailrideWarning(
+                    f"[line] blend_length = {line['blend_length']:g} m is shorter "
+                    f"than the band's shortest wavelength ({track['band_min']:g} m): "
+                    "the stretches, independent realisations, meet in a step the "
+                    "spectrum does not hold (2 mm at a 0 m blend, measured); allowed "
+                    f"without this warning: {track['band_min']:g} m or more"),
+                    stacklevel=4)
             check_synthesis(max(line["stretch_length"], track["band_max"]),
                             (track["band_min"], track["band_max"]), track["spacing"],
                             points[0].seed)

@@ -233,7 +233,8 @@ def test_a_ramp_the_sections_would_rate_and_an_implausible_grading_are_warned_of
     """A 2.5 km ramp faded section 0's rms to 0.019 m/s^2 (0.261 with 20 m) and
     its D1 to 0.05 mm (0.93 mm measured) without a word; stretch_scales =
     [30] on ORE B176 low level gave a rail of 0.27 m. The limit is FRA class
-    1's rms over the band: 25.8 mm over 3-150 m, 9.01 times ORE low level's."""
+    1's rms over the band: 25.8 mm over 3-150 m, 9.01 times ORE low level's.
+    A blend of 0 m joined the stretches in a 2 mm step."""
     ramped = railride.load_scenario(line_file(tmp_path, track='ramp_length = "2.5 km"'))
     with pytest.warns(railride.RailrideWarning, match=r"\[track\] ramp_length = "
                       r"2500 m: at 160 km/h the rear wheelset is at 200.662 m when "
@@ -247,6 +248,12 @@ def test_a_ramp_the_sections_would_rate_and_an_implausible_grading_are_warned_of
                       r"gives the rail an rms of 85.9 mm over 3-150 m, rougher than "
                       r"fra-1 \(25.8 mm\).*allowed without this warning: up to 9.01"):
         railride.load_scenario(rough).validate()
+    stepped = tmp_path / "stepped.toml"
+    stepped.write_text(LINE.replace('blend_length = "100 m"', 'blend_length = "0 m"')
+                       .format(distance="2.5 km", track="", line=""))
+    with pytest.warns(railride.RailrideWarning, match=r"\[line\] blend_length = 0 m is "
+                      r"shorter than the band's shortest wavelength \(3 m\)"):
+        railride.load_scenario(stepped).validate()
 
 
 def _geometry_file(tmp_path, gap):
