@@ -17,6 +17,7 @@ figure and a report.
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 import warnings
@@ -394,11 +395,10 @@ def line_pieces(scenario: Scenario, profiles: bool = True, warn: bool = True):
         profile = _synthesised(track, line, point, length) if profiles else None
         return [LinePiece(profile, 0.0, length)], []
     from ...vehicle.track.line import WindowedProfile
-    from ...vehicle.track.measured import read_geometry
 
-    geometry = read_geometry(path, spacing=None, max_gap=line["max_gap"],
-                             on_gap=line["on_gap"], repeated=line["repeated"],
-                             backwards=line["backwards"])
+    stat = path.stat()
+    geometry = _geometry(path, stat.st_mtime_ns, stat.st_size, line["max_gap"],
+                         line["on_gap"], line["repeated"], line["backwards"])
     if geometry.pieces and warn:
         worst = max(geometry.pieces, key=lambda p: float(np.max(np.abs(p.height))))
         check_plausible_height(path, worst.chainage, worst.height)
@@ -442,6 +442,22 @@ def line_pieces(scenario: Scenario, profiles: bool = True, warn: bool = True):
         if warn:
             warnings.warn(f"{path}: {short}", RailrideWarning, stacklevel=2)
     return pieces, events
+
+
+@functools.lru_cache(maxsize=1)
+def _geometry(path: Path, mtime_ns: int, size: int, max_gap, on_gap, repeated,
+              backwards):
+    """The geometry file read and repaired, once for a validation and its run.
+
+    A 500 km CSV took 4.9 s to read, and was read by the validation and
+    again by the run. The file's modification time and size are part of
+    the key: a file changed between the two is read again. The pieces'
+    heights are read-only, so the one reading is shared safely.
+    """
+    from ...vehicle.track.measured import read_geometry
+
+    return read_geometry(path, spacing=None, max_gap=max_gap, on_gap=on_gap,
+                         repeated=repeated, backwards=backwards)
 
 
 def _synthesised(track: Mapping, line: Mapping, point, length: float):

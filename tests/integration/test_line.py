@@ -148,10 +148,19 @@ def test_an_interrupted_line_leaves_a_file_that_says_so(tmp_path, monkeypatch):
 
 def test_an_interrupted_line_of_two_pieces_says_where_on_the_line(tmp_path,
                                                                   monkeypatch):
-    """The stop time is the line's (piece 2 runs on from piece 1's end)."""
+    """The stop time is the line's (piece 2 runs on from piece 1's end); the
+    geometry file is read once for the validation and the run."""
     from railride.vehicle.ride import streaming
+    from railride.vehicle.track import measured
 
     calls, push = [], streaming.StreamedRide.push
+    reads, read = [], measured.read_geometry
+
+    def counted(*args, **kwargs):
+        reads.append(args[0])
+        return read(*args, **kwargs)
+
+    monkeypatch.setattr(measured, "read_geometry", counted)
 
     def interrupt_fifth(self, accelerations):  # piece 1 is 3 segments
         calls.append(1)
@@ -165,6 +174,7 @@ def test_an_interrupted_line_of_two_pieces_says_where_on_the_line(tmp_path,
         tmp_path, distance="3.2 km", track=f'profile_file = "{path.name}"'))
     with pytest.raises(KeyboardInterrupt):
         scenario.run(tmp_path / "results", "cut")
+    assert reads == [path]  # a 500 km file took 4.9 s a reading
     kept = tmp_path / "results" / "line" / "cut.incomplete" / "timeseries.h5"
     with pytest.warns(railride.RailrideWarning, match="incomplete"):
         partial = read_timeseries(kept, ["piece"], allow_incomplete=True)
