@@ -749,11 +749,14 @@ class _Reader:
                              "or nan; allowed: at least "
                              f"{MIN_PIECE_SAMPLES} numbers in the height column")
         if not self.pieces:
+            bridge = ' (a longer max_gap or on_gap = "interpolate" bridges more)' \
+                if self.good >= MIN_PIECE_SAMPLES else ""
             raise InputError(
                 f"{self.path}: no continuous stretch of at least "
-                f"{MIN_PIECE_SAMPLES} samples at {_m(self.spacing)} m spacing; "
-                "allowed: a file with at least that many samples between its "
-                'defects (a longer max_gap or on_gap = "interpolate" bridges more)')
+                f"{MIN_PIECE_SAMPLES} samples at {_m(self.spacing)} m spacing"
+                f"{f' (the file has {self.good} good samples)' if not bridge else ''}"
+                "; allowed: a file with at least that many samples between its "
+                f"defects{bridge}")
 
 
 def read_geometry(path: str | Path, spacing=None, max_gap="5 m",

@@ -435,7 +435,8 @@ def test_bad_files(tmp_path):
     dropout = [(s, None) for s, _ in _samples(0.0, 5.0)]
     refused(_write(tmp_path, dropout, name="nan.csv"), "no good samples")
     refused(_write(tmp_path, _samples(0.0, 0.5), name="short.csv"),
-            "no continuous stretch of at least 4 samples at 0.25 m spacing")
+            r"no continuous stretch of at least 4 samples at 0.25 m spacing \(the "
+            r"file has 3 good samples\); allowed: .* between its defects$")
     still = [(1.0, 0.0), (1.0, 0.0)]
     refused(_write(tmp_path, still, name="still.csv"),
             r"the chainage does not increase over the first 2 rows .*allowed: "
