@@ -114,7 +114,9 @@ def track(spectrum: str = "ore-b176-low", length=None, seed: int = 1,
     InputError
         For an unknown key (the nearest is suggested), a key of the
         structure, ``spectra`` or ``seeds``, a spectrum or seed beside
-        ``profile_file`` (a measured profile has neither), a bad value, or a
+        ``profile_file`` (a measured profile has neither), ``band_min``,
+        ``band_max`` or ``spacing`` beside it (it is used as recorded), a
+        bad value, or a
         profile estimated to need more memory than
         :data:`~railride.scenarios.run.resources.DEFAULT_MAX_MEMORY` (its
         samples, length / spacing, or a measured file's lines).

@@ -331,10 +331,14 @@ def measure_record(record: RigRecord, tolerance: float = 0.01) -> MeasuredTest:
     measures = np.array([_measures(zc[k], fc[k], amplitude) for k in range(count)])
     # measurement noise moves a cycle's peaks: a share of about 4 sigma of the
     # force amplitude is allowed on top of the tolerance; sigma from the
-    # differences between cycles after the first (within a cycle, second
-    # differences also read the loop's curvature: they allowed 19-20 % more
-    # on a noise-free record at 16 samples per cycle, 2.2 % at 50)
-    noise = _sample_noise(t, grid[1:, :-1], fc[1:, :-1])
+    # second differences between the cycles after the first, which leave a
+    # steady drift out (within a cycle, second differences also read the
+    # loop's curvature: they allowed 19-20 % more on a noise-free record at
+    # 16 samples per cycle, 2.2 % at 50). With fewer than three cycles after
+    # the first, their first differences would hold the drift itself (a
+    # force growing 30 % a cycle passed): the within-cycle estimate then
+    noise = _sample_noise(t, grid[1:, :-1], fc[1:, :-1]) if count >= 4 else \
+        float(np.std(np.diff(fc[:, :-1], n=2, axis=1))) / math.sqrt(6.0)
     allowance = tolerance + 4.0 * noise / (np.median(measures[:, 0]) * amplitude)
     dropped = _first_repeating(measures, allowance)
     if dropped is None or count - dropped < 2:

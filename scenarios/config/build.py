@@ -474,8 +474,9 @@ def check_plausible_height(path, chainage: np.ndarray, height: np.ndarray) -> No
             f"{path}: the profile lies about {level:g} m from zero (its median) "
             f"and varies by {spread:g} m: it holds absolute levels or an offset, "
             "not the level's irregularity about zero; a profile is ramped in "
-            f"from zero, so the offset is a step of {level:g} m at its start: "
-            "subtract the file's mean line first", RailrideWarning, stacklevel=2)
+            f"from zero, so the offset becomes a rise of {level:g} m over the "
+            "ramp_length at its start: subtract the file's mean line first (and "
+            "check the unit, heights in m)", RailrideWarning, stacklevel=2)
         return
     warnings.warn(
         f"{path}: the profile reaches {height[peak]:g} m at {chainage[peak]:g} m; "

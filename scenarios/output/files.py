@@ -12,8 +12,10 @@ through a temporary file and an atomic rename.
 from __future__ import annotations
 
 import contextlib
+import contextvars
 import datetime as _dt
 import errno
+import functools
 import importlib.metadata
 import json
 import os
@@ -22,6 +24,7 @@ import re
 import shutil
 import sys
 import tempfile
+import threading
 from collections.abc import Mapping
 from contextlib import contextmanager
 from pathlib import Path
@@ -212,8 +215,25 @@ def _refuse_existing(final: Path) -> None:
         )
 
 
-#: The railride warnings shown while a scenario runs (:func:`recording_warnings`).
-_shown: list[str] | None = None
+#: The railride warnings shown while a scenario runs (:func:`recording_warnings`),
+#: per thread of control: runs in two threads keep their own.
+_SHOWN: contextvars.ContextVar[list[str] | None] = contextvars.ContextVar(
+    "railride_warnings", default=None)
+#: The recorder's place in ``warnings.showwarning``: the function it passes each
+#: warning on to, and how many recordings are open.
+_RECORDER = {"next": None, "open": 0}
+_RECORDER_LOCK = threading.Lock()
+
+
+def _record(message, category, filename, lineno, file=None, line=None):
+    from ...errors import RailrideWarning
+
+    shown = _SHOWN.get()
+    if shown is not None and issubclass(category, RailrideWarning):
+        text = " ".join(str(message).split())
+        if text not in shown:
+            shown.append(text)
+    _RECORDER["next"](message, category, filename, lineno, file, line)
 
 
 @contextmanager
@@ -224,55 +244,78 @@ def recording_warnings():
     ``warnings.json`` and under "Warnings" at the end of its report, and a
     sweep's summary under the same heading (:func:`warning_lines`): an
     archived run says what it was warned of (a measured profile of
-    implausible height, a speed above any train's). Warnings a helper
-    process shows (:mod:`..run.background`) are not among them.
+    implausible height, a speed above any train's). Within a recording, a
+    second one adds to the same list. Warnings a helper process or a sweep's
+    worker shows are not among them.
     """
     import warnings
 
-    from ...errors import RailrideWarning
-
-    global _shown
-    before, show = _shown, warnings.showwarning
-    shown = _shown = []
-
-    def record(message, category, filename, lineno, file=None, line=None):
-        text = " ".join(str(message).split())
-        if issubclass(category, RailrideWarning) and text not in shown:
-            shown.append(text)
-        show(message, category, filename, lineno, file, line)
-
-    warnings.showwarning = record
+    if _SHOWN.get() is not None:
+        yield _SHOWN.get()
+        return
+    token = _SHOWN.set([])
+    with _RECORDER_LOCK:
+        if warnings.showwarning is not _record:
+            _RECORDER["next"] = warnings.showwarning
+            warnings.showwarning = _record
+        _RECORDER["open"] += 1
     try:
-        yield shown
+        yield _SHOWN.get()
     finally:
-        warnings.showwarning, _shown = show, before
+        with _RECORDER_LOCK:
+            _RECORDER["open"] -= 1
+            if not _RECORDER["open"] and warnings.showwarning is _record:
+                warnings.showwarning = _RECORDER["next"]
+        _SHOWN.reset(token)
+
+
+def records_warnings(function):
+    """``function`` run within :func:`recording_warnings` (a run's entry point)."""
+    @functools.wraps(function)
+    def recorded(*args, **kwargs):
+        with recording_warnings():
+            return function(*args, **kwargs)
+
+    return recorded
 
 
 def warning_lines() -> list[str]:
     """A report's "Warnings" section (markdown lines), or none."""
-    if not _shown:
+    shown = _SHOWN.get()
+    if not shown:
         return []
-    return ["", "## Warnings", "", *(f"- {text}" for text in _shown)]
+    return ["", "## Warnings", "", *(f"- {text}" for text in shown)]
 
 
 def _record_warnings(folder: Path) -> None:
     """``warnings.json`` and the report's "Warnings" section, where any were shown."""
-    if not _shown:
+    shown = _SHOWN.get()
+    if not shown:
         return
-    write_json(folder / "warnings.json", {"warnings": list(_shown)})
+    write_json(folder / "warnings.json", {"warnings": list(shown)})
     report = folder / "report.md"
     if report.exists():
         atomic_write_text(report, report.read_text(encoding="utf-8").rstrip("\n")
                           + "\n" + "\n".join(warning_lines()) + "\n")
 
 
-def _free_name(final: Path, what: str) -> Path:
-    """``<run>.<what>`` beside ``final``, or ``<run>.<what>-2``, ... if taken."""
-    kept, n = final.with_name(f"{final.name}.{what}"), 1
-    while kept.exists():  # an earlier one is kept too
-        n += 1
-        kept = final.with_name(f"{final.name}.{what}-{n}")
-    return kept
+def _move_to_free_name(staging: Path, final: Path, what: str) -> Path:
+    """Move ``staging`` to ``<run>.<what>`` beside ``final`` (or ``-2``, ...).
+
+    A name taken meanwhile (by another run kept the same way) is skipped.
+    """
+    for n in range(1, 1000):
+        kept = final.with_name(f"{final.name}.{what}" + (f"-{n}" if n > 1 else ""))
+        if kept.exists():  # an earlier one is kept too
+            continue
+        try:
+            os.replace(staging, kept)
+        except OSError:
+            if kept.exists():
+                continue
+            raise
+        return kept
+    raise OSError(errno.EEXIST, f"no free name for {final}.{what}", str(final))
 
 
 def timestamp_run_name() -> str:
@@ -414,8 +457,7 @@ def run_folder(scenario: Scenario, results: str | Path, run: str | None,
             if keep_incomplete and _wrote_results(staging, record):
                 with contextlib.suppress(OSError):
                     _record_warnings(staging)
-                kept = _free_name(final, "incomplete")
-                os.replace(staging, kept)
+                kept = _move_to_free_name(staging, final, "incomplete")
                 print(f"kept the incomplete run in {kept}", file=sys.stderr)
             raise
         _record_warnings(staging)
@@ -425,8 +467,7 @@ def run_folder(scenario: Scenario, results: str | Path, run: str | None,
             if not final.exists():
                 raise
             # another run of this name finished first: this one is kept beside it
-            kept = _free_name(final, "duplicate")
-            os.replace(staging, kept)
+            kept = _move_to_free_name(staging, final, "duplicate")
             raise RunExistsError(
                 f"run folder {final} was made by another run while this one ran; "
                 f"this run's results are kept in {kept}") from None

@@ -38,6 +38,7 @@ from ..config.build import (
     profile_path,
     secondary_variant,
 )
+from ..config.inputs import file_digest
 from ..config.loader import Scenario
 from ..output.files import check_run_name, check_writable, run_folder
 from ..output.progress import Progress
@@ -396,9 +397,8 @@ def line_pieces(scenario: Scenario, profiles: bool = True, warn: bool = True):
         return [LinePiece(profile, 0.0, length)], []
     from ...vehicle.track.line import WindowedProfile
 
-    stat = path.stat()
-    geometry = _geometry(path, stat.st_mtime_ns, stat.st_size, line["max_gap"],
-                         line["on_gap"], line["repeated"], line["backwards"])
+    geometry = _geometry(path, file_digest(path)[0], line["max_gap"], line["on_gap"],
+                         line["repeated"], line["backwards"])
     if geometry.pieces and warn:
         worst = max(geometry.pieces, key=lambda p: float(np.max(np.abs(p.height))))
         check_plausible_height(path, worst.chainage, worst.height)
@@ -445,14 +445,15 @@ def line_pieces(scenario: Scenario, profiles: bool = True, warn: bool = True):
 
 
 @functools.lru_cache(maxsize=1)
-def _geometry(path: Path, mtime_ns: int, size: int, max_gap, on_gap, repeated,
-              backwards):
+def _geometry(path: Path, digest: str, max_gap, on_gap, repeated, backwards):
     """The geometry file read and repaired, once for a validation and its run.
 
     A 500 km CSV took 4.9 s to read, and was read by the validation and
-    again by the run. The file's modification time and size are part of
-    the key: a file changed between the two is read again. The pieces'
-    heights are read-only, so the one reading is shared safely.
+    again by the run. The key holds the SHA-256 of the file's content
+    (:func:`~..config.inputs.file_digest`, as measured profiles are kept),
+    never its time stamp: a file replaced by another of the same size and
+    time (``cp -p``) is read again. The pieces' heights are read-only, so
+    the one reading is shared safely; the last one is kept.
     """
     from ...vehicle.track.measured import read_geometry
 

@@ -39,6 +39,7 @@ from ..config.schema import thaw
 from ..output.files import (
     check_run_name,
     check_writable,
+    records_warnings,
     writable,
     write_json,
     write_run_record,
@@ -291,6 +292,7 @@ def _load_points(folder: Path, inputs: dict, keys) -> dict[str, dict]:
     return done
 
 
+@records_warnings  # a sweep's summary lists what it was warned of
 def run_sweep(
     scenario: Scenario,
     results: str | Path = "results",

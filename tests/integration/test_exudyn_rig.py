@@ -122,7 +122,9 @@ def test_exudyn_rig_rejects_bad_input():
         rig.run_exudyn_rig(P, 1e-3, 1.0, steps_per_cycle=4)
     with pytest.raises(ValueError, match="allowed: frequency > 0 Hz"):
         rig.run_exudyn_rig(P, 1e-3, -1.0)
-    with pytest.raises(ValueError, match="spectral_radius='0.6' is invalid"):
+    with pytest.raises(TypeError, match="spectral_radius is a str; allowed: a number"):
         rig.run_exudyn_rig(P, 1e-3, 1.0, spectral_radius="0.6")
+    with pytest.raises(ValueError, match="spectral_radius=1.5 is invalid"):
+        rig.run_exudyn_rig(P, 1e-3, 1.0, spectral_radius=np.float64(1.5))
     with pytest.raises(TypeError, match="post_newton is a str; allowed: a function"):
         rig.run_exudyn_rig(P, 1e-3, 1.0, post_newton="yes")

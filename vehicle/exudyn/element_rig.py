@@ -13,6 +13,7 @@ rig; agreement with the closed form shows the state handling is right.
 from __future__ import annotations
 
 import math
+import numbers
 
 import exudyn as exu
 import numpy as np
@@ -129,17 +130,22 @@ def run_exudyn_rig(
     ------
     InputError
         For amplitude or frequency <= 0, or a steps_per_cycle, max_cycles or
-        tolerance out of range (:func:`~railride.suspension.rig.check_rig_input`).
+        tolerance out of range (:func:`~railride.suspension.rig.check_rig_input`),
+        a spectral_radius outside 0 to 1; ``InputTypeError`` for a
+        spectral_radius that is not a number or a post_newton that is not a
+        function.
     SimulationError
         If the solver fails or the cycle has not stabilised in ``max_cycles``.
     """
     z_o, f, steps_per_cycle = check_rig_input(amplitude, frequency, steps_per_cycle,
                                               max_cycles, tolerance)
-    if not (isinstance(spectral_radius, float | int) and not isinstance(
-            spectral_radius, bool) and 0.0 <= spectral_radius <= 1.0):
+    if isinstance(spectral_radius, bool) or not isinstance(spectral_radius,
+                                                            numbers.Real):
+        raise InputTypeError(f"spectral_radius is a {type(spectral_radius).__name__}; "
+                             "allowed: a number from 0 to 1")
+    if not 0.0 <= spectral_radius <= 1.0:
         raise InputError(
-            f"spectral_radius={spectral_radius!r} is invalid; allowed: a number "
-            "from 0 to 1"
+            f"spectral_radius={float(spectral_radius):g} is invalid; allowed: 0 to 1"
         )
     if post_newton is not None and not callable(post_newton):
         raise InputTypeError(f"post_newton is a {type(post_newton).__name__}; "

@@ -434,8 +434,9 @@ def write_carbody_modes(path, data: dict | Carbody, comments=()) -> Path:
         The new file.
     data : dict or Carbody
         Plain data (:func:`modes_from_nastran_punch`, :func:`carbody_data`),
-        or a carbody (:func:`read_carbody_modes`, ``free_free_beam``), written
-        at its own points.
+        or a carbody (:func:`read_carbody_modes`,
+        :func:`~railride.vehicle.linear.fe_beam.fe_beam_carbody`), written at
+        its own points.
     comments : sequence of str
         Lines written as ``# comment`` below the format line.
 

@@ -880,14 +880,7 @@ def _check_written(data, path: Path) -> None:
     """
     rows = data.shape[0]
     if data.is_virtual:
-        here = path.parent
-        for source in data.virtual_sources():
-            name = source.file_name
-            if name != "." and not (here / name).is_file() and \
-                    not Path(name).is_file():
-                raise InputError(f"{path}: {data.name!r} is a virtual dataset whose "
-                                 f"source file {name!r} is missing (its rows would "
-                                 "read as the fill value); allowed: a complete file")
+        _check_sources(data, path)
         return
     if data.chunks is None:
         if rows and data.id.get_storage_size() == 0:
@@ -905,6 +898,42 @@ def _check_written(data, path: Path) -> None:
                      f"{expected} chunks never written, from row {first * step + 1} "
                      f"(of {rows}; they would read as the fill value, a level "
                      "track); allowed: a complete file")
+
+
+def _check_sources(data, path: Path) -> None:
+    """Refuse a virtual dataset that does not map every row to a source's data.
+
+    A source file is looked for as HDF5 looks for it: by its name as
+    stored, then by its name beside the virtual file.
+    """
+    import h5py
+
+    def missing(what: str) -> InputError:
+        return InputError(f"{path}: {data.name!r} is a virtual dataset {what} (its "
+                          "rows would read as the fill value); allowed: a complete "
+                          "file, its sources beside it")
+
+    mapped = 0
+    for source in data.virtual_sources():
+        mapped += source.vspace.get_select_npoints()
+        if source.file_name == ".":  # a dataset of the same file
+            found = path
+        else:
+            found = next((p for p in (Path(source.file_name),
+                                      path.parent / Path(source.file_name).name)
+                          if p.is_file()), None)
+            if found is None:
+                raise missing(f"whose source file {source.file_name!r} is missing")
+        try:
+            with h5py.File(found, "r") as file:
+                present = source.dset_name in file
+        except OSError:
+            present = False
+        if not present:
+            raise missing(f"whose source {found.name}:{source.dset_name} cannot be "
+                          "read")
+    if mapped < data.shape[0]:
+        raise missing(f"mapping {mapped} of its {data.shape[0]} rows")
 
 
 def _read_hdf5(path: Path, reader: _Reader) -> MeasuredGeometry:

@@ -138,8 +138,9 @@ class TrackProfile:
             window[inside] = 0.5 * (1 - np.cos(np.pi * s[inside] / ramp_length))
         return TrackProfile(self.distance, self.height * window,
                             f"{self.description}, ramped in over {ramp_length:g} m",
-                            level_start=ramp_length > 0, kinked=self.kinked,
-                            ramp_length=float(ramp_length))
+                            level_start=ramp_length > 0 or self.level_start,
+                            kinked=self.kinked,
+                            ramp_length=max(float(ramp_length), self.ramp_length))
 
     def scaled(self, factor: float) -> TrackProfile:
         """The profile with every height multiplied by ``factor`` (> 0)."""

@@ -145,6 +145,7 @@ def test_a_ramp_the_metrics_would_rate_is_warned_of():
     """
     track = railride.track(length=600, ramp_length="500 m")
     assert track.ramp_length == 500.0 == track.scaled(2.0).ramp_length
+    assert track.ramped(20.0).ramp_length == 500.0  # it still fades over 500 m
     assert (track + railride.track(length=600)).ramp_length == 500.0
     with pytest.raises(railride.RailrideWarning, match="the track's ramp_length = "
                        "500 m: at 160 km/h the rear wheelset is at 200.662 m when "

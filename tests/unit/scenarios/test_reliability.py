@@ -402,6 +402,49 @@ def test_a_run_that_could_not_create_its_files_keeps_nothing(tmp_path):
     assert (tmp_path / "res" / loaded.name / "b.incomplete" / "timeseries.h5").exists()
 
 
+def test_warnings_are_recorded_per_run_and_the_recorder_leaves_no_trace():
+    """Two runs in threads, opened and closed out of order, keep their own
+    warnings; afterwards warnings.showwarning is what it was."""
+    import threading
+    import warnings
+
+    from railride.errors import RailrideWarning
+    from railride.scenarios.output.files import recording_warnings, warning_lines
+
+    before = warnings.showwarning
+    opened, closing, seen = threading.Event(), threading.Event(), {}
+
+    def run(name, first):
+        with recording_warnings() as shown:  # (catch_warnings is not thread-safe)
+            if not first:
+                opened.set()
+            else:
+                opened.wait(5)
+            warnings.warn(f"{name} says", RailrideWarning, stacklevel=1)
+            warnings.warn("not railride's", UserWarning, stacklevel=1)
+            if first:
+                closing.set()  # the first opened closes first
+            else:
+                closing.wait(5)
+            seen[name] = (list(shown), warning_lines())
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("always")
+        warnings.showwarning = lambda *args, **kwargs: None
+        quiet = warnings.showwarning
+        threads = [threading.Thread(target=run, args=("a", True)),
+                   threading.Thread(target=run, args=("b", False))]
+        for thread in threads:
+            thread.start()
+        for thread in threads:
+            thread.join()
+        assert warnings.showwarning is quiet
+    assert warnings.showwarning is before
+    assert seen["a"][0] == ["a says"] and seen["b"][0] == ["b says"]
+    assert seen["a"][1] == ["", "## Warnings", "", "- a says"]
+    assert warning_lines() == []
+
+
 def test_a_run_whose_name_another_run_took_meanwhile_keeps_its_results(tmp_path):
     """Two runs of one --run name started together: the second to finish
     failed with the system's ENOTEMPTY on its staging folder, and its results
@@ -421,6 +464,12 @@ def test_a_run_whose_name_another_run_took_meanwhile_keeps_its_results(tmp_path)
     assert (final / "metrics.json").read_text() == '{"other": 1}'
     assert (final.with_name("race.duplicate") / "metrics.json").read_text() == "{}"
     assert [p.name for p in final.parent.iterdir() if p.name.startswith(".")] == []
+    with pytest.raises(RunExistsError, match=f"kept in {final}2.duplicate-2$"), \
+            run_folder(loaded, tmp_path / "res", "race2", []) as out:
+        final.with_name("race2").mkdir()  # and a third run's duplicate, before
+        (final.with_name("race2") / "x").write_text("")
+        final.with_name("race2.duplicate").mkdir()
+        (final.with_name("race2.duplicate") / "x").write_text("")
 
 
 @pytest.mark.parametrize("command", ["run", "sweep"])

@@ -274,8 +274,9 @@ def test_byte_order_marks_are_read(tmp_path, capsys):
 @pytest.mark.parametrize(("offset", "scale", "message"), [
     (100.0, 1.0, "the profile lies about 100 m from zero (its median) and varies "
      "by 0.002 m: it holds absolute levels or an offset, not the level's "
-     "irregularity about zero; a profile is ramped in from zero, so the offset is "
-     "a step of 100 m at its start: subtract the file's mean line first"),
+     "irregularity about zero; a profile is ramped in from zero, so the offset "
+     "becomes a rise of 100 m over the ramp_length at its start: subtract the "
+     "file's mean line first (and check the unit, heights in m)"),
     (0.0, 1000.0, "the profile reaches 1 m at 1.75 m; vertical irregularities are "
      "millimetres to centimetres: check the unit (heights in m) and that it holds "
      "the level's irregularity, not absolute levels"),
@@ -316,6 +317,13 @@ def test_a_runs_warnings_are_kept_in_its_folder(tmp_path, capsys):
     assert not (tmp_path / "res" / "h" / "quiet" / "warnings.json").exists()
     quiet = tmp_path / "res" / "h" / "quiet"
     assert "Warnings" not in (quiet / "report.md").read_text()
+    sweep = write(tmp_path, BASE, scenario={"name": '"h"', "kind": '"sweep"'},
+                  run={"speeds": '["450 km/h"]', "distance": '"1200 m"'},
+                  sweep={"workers": "1"})
+    assert main(["run", str(sweep), "--results", str(tmp_path / "res"), "--run", "s",
+                 "--quiet"]) == 0
+    assert (tmp_path / "res" / "h" / "s" / "summary.md").read_text().endswith(
+        f"## Warnings\n\n- {shown[0]}\n")
 
 
 def test_unit_micro_sign_and_greek_mu_alike():

@@ -434,8 +434,8 @@ def test_too_few_cycles_and_the_wrong_frequency_are_named():
         measure_record(wrong)
 
 
-@pytest.mark.parametrize("per_cycle", [100, 16])
-def test_a_loop_that_never_repeats_is_named(per_cycle):
+@pytest.mark.parametrize(("per_cycle", "cycles"), [(100, 6), (16, 6), (100, 3)])
+def test_a_loop_that_never_repeats_is_named(per_cycle, cycles):
     """A loop whose force grows 3 % a cycle, noise-free, is not stabilised.
 
     The allowance on top of the 1 % tolerance is 4 sigma of the noise.
@@ -443,13 +443,16 @@ def test_a_loop_that_never_repeats_is_named(per_cycle):
     allowed 0.6 % more on noise-free records at 100 samples per cycle, 19-20 %
     at 16, and this loop was measured as stabilised at both. Between cycles,
     a steady growth leaves no second difference, so the allowance is the
-    tolerance alone.
+    tolerance alone. Three cycles leave two after the first, whose
+    difference holds the drift itself: the within-cycle estimate stands
+    there (a force growing 30 % a cycle passed the between-cycle one).
     """
-    (record,) = synthesise_records(P, [(10e-3, 1.0)], cycles=6,
+    (record,) = synthesise_records(P, [(10e-3, 1.0)], cycles=cycles,
                                    samples_per_cycle=per_cycle)
+    growth = 0.03 if cycles > 3 else 0.3
     drifting = replace(record, source="rig.csv",
-                       force=record.force * (1 + 0.03 * record.time))
-    with pytest.raises(InputError, match=r"never stabilises.*allowed 1 %"):
+                       force=record.force * (1 + growth * record.time))
+    with pytest.raises(InputError, match=r"never stabilises.*allowed 1(\.6)? %"):
         measure_record(drifting)
 
 

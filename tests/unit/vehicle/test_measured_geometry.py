@@ -612,6 +612,22 @@ def test_hdf5_rows_never_written_are_refused(tmp_path):
         file.create_virtual_dataset("height", layout, fillvalue=0.0)
     whole = read_geometry(_write_hdf5(tmp_path, rows))
     assert read_geometry(virtual).pieces == whole.pieces  # its source beside it
+
+    def made(name, source_name, dataset="height", rows=z.size):
+        layout = h5py.VirtualLayout(shape=z.shape, dtype=float)
+        layout[:rows] = h5py.VirtualSource(source_name, dataset, shape=(rows,))
+        with h5py.File(tmp_path / name, "w") as file:
+            file["chainage"] = s
+            file.create_virtual_dataset("height", layout, fillvalue=0.0)
+        return tmp_path / name
+
+    # stored with an absolute path elsewhere, found beside the file as HDF5 does
+    moved = made("moved.h5", "/elsewhere/source.h5")
+    assert read_geometry(moved).pieces == whole.pieces
+    refused(made("half.h5", "source.h5", rows=100), "virtual dataset mapping 100 of "
+            "its 201 rows")
+    refused(made("other.h5", "source.h5", dataset="level"), "virtual dataset whose "
+            "source source.h5:level cannot be read")
     source.unlink()
     refused(virtual, "virtual dataset whose source file 'source.h5' is missing")
 
