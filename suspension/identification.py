@@ -336,7 +336,7 @@ def measure_record(record: RigRecord, tolerance: float = 0.01) -> MeasuredTest:
     # loop's curvature: they allowed 19-20 % more on a noise-free record at
     # 16 samples per cycle, 2.2 % at 50). With fewer than three cycles after
     # the first, their first differences would hold the drift itself (a
-    # force growing 30 % a cycle passed): the within-cycle estimate then
+    # force growing 30 % a cycle passed): there the within-cycle one stands
     noise = _sample_noise(t, grid[1:, :-1], fc[1:, :-1]) if count >= 4 else \
         float(np.std(np.diff(fc[:, :-1], n=2, axis=1))) / math.sqrt(6.0)
     allowance = tolerance + 4.0 * noise / (np.median(measures[:, 0]) * amplitude)

@@ -290,13 +290,14 @@ _MEASURED_ONLY = ("max_gap", "on_gap", "repeated", "backwards")
 def _check_applied(values: Mapping, measured: bool) -> None:
     from ..config.sections import LINE
 
-    keys = _SYNTHESISED_ONLY if measured else _MEASURED_ONLY
-    def default(value, default) -> bool:  # a list is read as a tuple
-        many = isinstance(default, list | tuple)
-        return (tuple(value) if many else value) == (tuple(default) if many
-                                                     else default)
+    def unchanged(key: str) -> bool:  # a list is read as a tuple
+        value, default = values["line"][key], LINE[key].default
+        if isinstance(default, list | tuple):
+            return tuple(value) == tuple(default)
+        return value == default
 
-    given = [key for key in keys if not default(values["line"][key], LINE[key].default)]
+    keys = _SYNTHESISED_ONLY if measured else _MEASURED_ONLY
+    given = [key for key in keys if not unchanged(key)]
     if given:
         what = ("grade a synthesised line; a measured profile_file is run as "
                 "recorded") if measured else ("repair a measured profile_file; "
