@@ -83,17 +83,15 @@ class SweepSummary:
         Points already done before this call [-].
     failed : int
         Points recorded as failed, all calls [-].
-    passed : bool
-        Every point ran and is within the limits.
-    wall_time : float
-        Wall time of this call [s].
-    rows : tuple of dict
-        The table, one row per point done.
     verdict : str
         PASS, FAIL or, for a sweep whose failed or missing points leave
         every point that ran within the limits, INCOMPLETE
         (:func:`~railride.scenarios.output.reports.sweep_verdict`); a test
         zone's is its estimates' against the limits, PASS or FAIL.
+    wall_time : float
+        Wall time of this call [s].
+    rows : tuple of dict
+        The table, one row per point done.
     """
 
     folder: Path
@@ -101,10 +99,14 @@ class SweepSummary:
     computed: int
     skipped: int
     failed: int
-    passed: bool
+    verdict: str
     wall_time: float
     rows: tuple = ()
-    verdict: str = ""
+
+    @property
+    def passed(self) -> bool:
+        """Every point ran and is within the limits (the verdict is PASS)."""
+        return self.verdict == "PASS"
 
     def to_pandas(self):
         """The sweep's table (``metrics.csv``): one row per grid point."""
@@ -489,9 +491,9 @@ def _sweep(scenario, folder, inputs, workers, scheduler, progress, retry_failed)
             raise WorkerLost(f"{error}: {where()}; run again to resume") from None
     verdict = _write_outputs(folder, scenario, points, done, final=True)
     failed = sum(1 for p in points if done.get(p.key, {}).get("status") == "failed")
-    return SweepSummary(folder, len(points), computed, skipped, failed,
-                        verdict == "PASS", time.perf_counter() - start,
-                        tuple(done[p.key] for p in points if p.key in done), verdict)
+    return SweepSummary(folder, len(points), computed, skipped, failed, verdict,
+                        time.perf_counter() - start,
+                        tuple(done[p.key] for p in points if p.key in done))
 
 
 def run_sweep_scenario(scenario: Scenario, results: str | Path | None = "results",

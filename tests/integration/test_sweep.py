@@ -126,9 +126,11 @@ def test_failed_points_are_recorded_and_the_rest_runs(small_scenario, tmp_path,
     scenario = load_scenario(path)
     again = run_sweep(scenario, tmp_path, progress=False)
     assert (again.computed, again.skipped) == (0, 12)
+    assert (again.verdict, again.passed) == ("INCOMPLETE", False)
     monkeypatch.setattr(executors, "run_point", real)
     retry = run_sweep(scenario, tmp_path, progress=False, retry_failed=True)
     assert (retry.computed, retry.failed) == (4, 0)
+    assert (retry.verdict, retry.passed) == ("PASS", True)
     assert not list(folder.rglob("*.tmp"))  # atomic writes only
 
 
