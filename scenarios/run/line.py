@@ -317,9 +317,11 @@ def _check_plausible_grading(track: Mapping, line: Mapping, spectrum: str) -> No
     :data:`ROUGHEST_SPECTRUM` (US FRA class 1, the poorest class of the
     spectra) over the same band, the line is rougher than any track the
     spectra describe. The rms are integrated on a logarithmic grid (within
-    1e-6 of the exact integral). Measured: stretch_scales = [30] on ORE B176
-    low level gave a rail of 0.27 m and the element 0.26 m of compression,
-    and [1e9] 9e6 m, both without a word.
+    1e-6 of the exact integral), as ``quality.expected_sd`` integrates, not
+    by ``TrackSpectrum.rms``, whose quadrature would import scipy.integrate
+    (0.5 s) into a line's validation, which imports no scipy. Measured:
+    stretch_scales = [30] on ORE B176 low level gave a rail of 0.27 m and
+    the element 0.26 m of compression, and [1e9] 9e6 m, both without a word.
     """
     from ...vehicle.track.spectra import track_spectrum
 
