@@ -306,9 +306,20 @@ def measured_profile(path: Path, max_memory: int | None = None) -> TrackProfile:
     digest, _ = file_digest(path)
     key = (str(path), digest)
     with _PROFILES_LOCK:
-        if key in _PROFILES:
+        profile = _PROFILES.get(key)
+        if profile is not None:
             _PROFILES.move_to_end(key)
-            return _PROFILES[key]
+    if profile is None:
+        profile = _read_measured(path, digest, max_memory)
+    # warned of at every reading, kept or not: each run's record says it
+    check_plausible_height(path, profile.distance, profile.height)
+    return profile
+
+
+def _read_measured(path: Path, digest: str, max_memory: int | None) -> TrackProfile:
+    """A measured profile file parsed, checked and kept (:func:`measured_profile`)."""
+    from .inputs import file_digest
+
     if max_memory is not None:
         from ..run.resources import check_profile_memory
 
@@ -320,12 +331,11 @@ def measured_profile(path: Path, max_memory: int | None = None) -> TrackProfile:
         check_profile_memory(lines, f"{path}: the measured profile", "use a shorter "
                              "or coarser file", max_memory)
     profile = read_profile_csv(path)
-    check_plausible_height(path, profile.distance, profile.height)
     if file_digest(path)[0] != digest:
         raise InputError(f"{path}: the profile file changed while it was read; "
                          "allowed: a file that stays as it is while railride runs")
     with _PROFILES_LOCK:
-        _PROFILES[key] = profile
+        _PROFILES[(str(path), digest)] = profile
         while len(_PROFILES) > _PROFILES_KEPT:
             _PROFILES.popitem(last=False)
     return profile

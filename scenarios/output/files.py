@@ -30,7 +30,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-from ...errors import InputError, RunExistsError
+from ...errors import InputError, RailrideWarning, RunExistsError
 from ...references import references_text
 from ..config.inputs import portable_source, scenario_inputs
 from ..config.loader import Scenario
@@ -220,14 +220,16 @@ def _refuse_existing(final: Path) -> None:
 _SHOWN: contextvars.ContextVar[list[str] | None] = contextvars.ContextVar(
     "railride_warnings", default=None)
 #: The recorder's place in ``warnings.showwarning``: the function it passes each
-#: warning on to, and how many recordings are open.
-_RECORDER = {"next": None, "open": 0}
+#: warning on to, how many recordings are open, and whether they added
+#: :data:`_SHOW_AGAIN` to the filters.
+_RECORDER = {"next": None, "open": 0, "added": False}
+#: A filter after all others, with the action Python takes where none matches
+#: ("default": once per place); adding it makes Python forget what it has shown.
+_SHOW_AGAIN = ("default", None, RailrideWarning, None, 0)
 _RECORDER_LOCK = threading.Lock()
 
 
 def _record(message, category, filename, lineno, file=None, line=None):
-    from ...errors import RailrideWarning
-
     shown = _SHOWN.get()
     if shown is not None and issubclass(category, RailrideWarning):
         text = " ".join(str(message).split())
@@ -247,6 +249,12 @@ def recording_warnings():
     implausible height, a speed above any train's). Within a recording, a
     second one adds to the same list. Warnings a helper process or a sweep's
     worker shows are not among them.
+
+    A warning Python has shown once already in the process (by an earlier
+    run or :meth:`~railride.Scenario.validate` in the same notebook) is
+    shown, and recorded, again: the block starts with Python's record of
+    shown warnings cleared. The caller's filters still decide ("ignore",
+    "error", "once" hold as set).
     """
     import warnings
 
@@ -258,14 +266,23 @@ def recording_warnings():
         if warnings.showwarning is not _record:
             _RECORDER["next"] = warnings.showwarning
             warnings.showwarning = _record
+        if not _RECORDER["open"]:
+            _RECORDER["added"] = _SHOW_AGAIN not in warnings.filters
         _RECORDER["open"] += 1
+        # appending a filter clears Python's "shown once" registries; one
+        # present already is left in its place (and they are cleared all the same)
+        warnings.filterwarnings("default", category=RailrideWarning, append=True)
     try:
         yield _SHOWN.get()
     finally:
         with _RECORDER_LOCK:
             _RECORDER["open"] -= 1
-            if not _RECORDER["open"] and warnings.showwarning is _record:
-                warnings.showwarning = _RECORDER["next"]
+            if not _RECORDER["open"]:
+                if warnings.showwarning is _record:
+                    warnings.showwarning = _RECORDER["next"]
+                if _RECORDER["added"]:
+                    with contextlib.suppress(ValueError):
+                        warnings.filters.remove(_SHOW_AGAIN)
         _SHOWN.reset(token)
 
 

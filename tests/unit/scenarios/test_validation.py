@@ -326,6 +326,41 @@ def test_a_runs_warnings_are_kept_in_its_folder(tmp_path, capsys):
         f"## Warnings\n\n- {shown[0]}\n")
 
 
+@pytest.mark.exudyn
+def test_a_notebooks_second_run_keeps_its_warnings(tmp_path):
+    """A notebook's second run of a scenario (or a run after its validate())
+    wrote no warnings.json: the profile was kept from the first reading, which
+    alone had warned, and Python shows a warning once per place."""
+    import json
+    import warnings
+
+    import numpy as np
+
+    import railride
+
+    s = np.arange(0.0, 1520.0, 0.25)
+    rows = "\n".join(f"{a:.17g},{b:.17g}" for a, b in
+                     zip(s, np.sin(2 * np.pi * s / 7.0), strict=True))  # 1 m: mm as m
+    (tmp_path / "p.csv").write_text("distance [m],height [m]\n" + rows + "\n")
+    scenario = railride.load_scenario(write(
+        tmp_path, BASE, run={"distance": '"1200 m"'},
+        track={"profile_file": '"p.csv"'}))
+    with warnings.catch_warnings():
+        warnings.simplefilter("default")  # as a notebook shows warnings
+        warnings.showwarning = lambda *shown: None  # here: recorded, not printed
+        scenario.validate()
+        for name in ("a", "b"):
+            scenario.run(results=tmp_path / "res", run=name)
+            kept = json.loads((tmp_path / "res" / "h" / name / "warnings.json")
+                              .read_text())["warnings"]
+            assert len(kept) == 1 and "the profile reaches 1 m at 1.75 m" in kept[0]
+        # the recording leaves no filter of its own behind
+        assert not any(f[2] is railride.RailrideWarning for f in warnings.filters)
+        warnings.simplefilter("ignore", railride.RailrideWarning)
+        scenario.run(results=tmp_path / "res", run="quiet")  # the caller's choice holds
+    assert not (tmp_path / "res" / "h" / "quiet" / "warnings.json").exists()
+
+
 def test_unit_micro_sign_and_greek_mu_alike():
     from railride.units import parse_quantity
 
