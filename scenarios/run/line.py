@@ -400,8 +400,12 @@ def line_pieces(scenario: Scenario, profiles: bool = True, warn: bool = True):
         return [LinePiece(profile, 0.0, length)], []
     from ...vehicle.track.line import WindowedProfile
 
+    kept = _geometry.cache_info().hits
     geometry = _geometry(path, file_digest(path)[0], line["max_gap"], line["on_gap"],
                          line["repeated"], line["backwards"])
+    if warn and _geometry.cache_info().hits > kept:  # what its reading said, again
+        for message in geometry.warnings:
+            warnings.warn(message, RailrideWarning, stacklevel=2)
     if geometry.pieces and warn:
         worst = max(geometry.pieces, key=lambda p: float(np.max(np.abs(p.height))))
         check_plausible_height(path, worst.chainage, worst.height)

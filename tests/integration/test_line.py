@@ -330,6 +330,22 @@ def test_a_measured_line_reads_an_hdf5_geometry_as_its_csv(tmp_path):
     assert found["geometry.h5"] == found["geometry.csv"]
 
 
+def test_a_kept_geometry_warns_again_of_what_its_reading_said(tmp_path):
+    """A coarse chainage was warned of when the file was read: a second
+    validation (a notebook's re-run) took the kept reading and said nothing."""
+    h5py = pytest.importorskip("h5py")
+    table = np.loadtxt(_geometry_file(tmp_path, gap=0.0), delimiter=",", skiprows=1)
+    with h5py.File(tmp_path / "far.h5", "w") as file:  # at 300 km: 3 cm apart
+        file["chainage"] = (288e3 + 1e3 * table[:, 0]).astype(np.float32)
+        file["height"] = table[:, 1] * 1e-3
+    scenario = railride.load_scenario(line_file(
+        tmp_path, distance="3 km", track='profile_file = "far.h5"'))
+    for _ in range(2):
+        with pytest.warns(railride.RailrideWarning, match=r"far.h5: chainage stored "
+                          r"as float32 numbers, 0.0312 m apart at 303300 m"):
+            scenario.validate()
+
+
 def test_a_rest_too_short_for_a_rated_run_is_said_not_run(tmp_path):
     """2 km of a 1.6 km + 1.65 km geometry: the 401 m left after the first
     piece is shorter than a rated run (445 m), so 1598.75 m are run, and the

@@ -230,11 +230,16 @@ class MeasuredGeometry:
         chainage went back and ``backwards="split"``), one spacing [m].
     events : tuple of GeometryEvent
         Every defect found, in chainage order (ties in file order) [m].
+    warnings : tuple of str
+        What the reading warned of (a :class:`~railride.RailrideWarning`
+        each, e.g. a chainage stored too coarsely), for whoever keeps the
+        geometry and must say it again.
     """
 
     path: Path
     pieces: tuple[GeometryPiece, ...]
     events: tuple[GeometryEvent, ...]
+    warnings: tuple[str, ...] = ()
 
     def summary(self) -> str:
         """Several lines of text: the pieces' chainage ranges, each event [m]."""
@@ -361,6 +366,7 @@ class _Reader:
         self.drop: list | None = None  # [line, lowest, highest chainage]
         self.pieces: list[GeometryPiece] = []
         self.events: list[GeometryEvent] = []
+        self.warned: list[str] = []
 
     # -- reading -----------------------------------------------------------
 
@@ -540,9 +546,10 @@ class _Reader:
             far, step = (scales[0] * float(v) for v in (ends.max(),
                                                         np.spacing(ends.max())))
             if step > CHAINAGE_RESOLUTION:
-                warnings.warn(f"{self.path}: chainage stored as {chainage.dtype} "
-                              f"numbers, {step:.3g} m apart at {far:.6g} m; store it "
-                              "as 64-bit floats", RailrideWarning, stacklevel=4)
+                self.warned.append(f"{self.path}: chainage stored as {chainage.dtype}"
+                                   f" numbers, {step:.3g} m apart at {far:.6g} m; "
+                                   "store it as 64-bit floats")
+                warnings.warn(self.warned[-1], RailrideWarning, stacklevel=4)
         self.names = (found[0], "height")
         size = self.options.chunk_rows
         for start in range(0, chainage.shape[0], size):
@@ -591,7 +598,8 @@ class _Reader:
                 break
         self._finish()
         return MeasuredGeometry(self.path, tuple(self.pieces), tuple(
-            sorted(self.events, key=lambda e: (e.chainage, e.line))))
+            sorted(self.events, key=lambda e: (e.chainage, e.line))),
+            tuple(self.warned))
 
     # -- processing --------------------------------------------------------
 
