@@ -138,6 +138,12 @@ def track(spectrum: str = "ore-b176-low", length=None, seed: int = 1,
         raise InputError("railride.track(): a measured profile_file has no spectrum "
                          f"or seed (given {spectrum!r}, seed {seed!r}); allowed: "
                          "profile_file alone, or a spectrum and seed without it")
+    if keys.get("profile_file"):  # given at all: the file is used as recorded
+        from .config.build import SYNTHESIS_KEYS, synthesis_key_error
+
+        for key in SYNTHESIS_KEYS:
+            if key in keys:
+                raise synthesis_key_error(key, "railride.track(): ")
     given = {"spectra": [spectrum], "seeds": [seed], **keys}
     values = resolve_section("track", sections.TRACK, given, _called("track"))
     if length is None:

@@ -342,12 +342,17 @@ def measure_record(record: RigRecord, tolerance: float = 0.01) -> MeasuredTest:
     allowance = tolerance + 4.0 * noise / (np.median(measures[:, 0]) * amplitude)
     dropped = _first_repeating(measures, allowance)
     if dropped is None or count - dropped < 2:
-        changes = np.abs(np.diff(measures[:, 0])) / measures[1:, 0]
+        # each of S (relative) and D (itself dimensionless) against the
+        # allowance, as _first_repeating compares them
+        s_changes = np.abs(np.diff(measures[:, 0])) / measures[1:, 0]
+        d_changes = np.abs(np.diff(measures[:, 1]))
         raise InputError(
             f"{record.where}: the loop never stabilises: over its {count} cycles "
-            f"S changes by up to {100 * float(changes.max(initial=0)):.2g} % from "
-            f"cycle to cycle (allowed {100 * allowance:.2g} %: the tolerance "
-            f"{100 * tolerance:g} % and the noise); allowed: a record "
+            f"S changes by up to {100 * float(s_changes.max(initial=0)):.2g} % and "
+            f"D by up to {float(d_changes.max(initial=0)):.2g} from cycle to cycle "
+            f"(D of the cycles {_listed(measures[:, 1])}; allowed "
+            f"{100 * allowance:.2g} % of S and {allowance:.2g} of D: the tolerance "
+            f"{100 * tolerance:g} % and the force's noise); allowed: a record "
             "whose last cycles repeat (record more cycles, or raise the tolerance)")
     used = slice(dropped, count)
     mean_z, mean_f = zc[used].mean(axis=0), fc[used].mean(axis=0)
@@ -414,6 +419,12 @@ def _measures(z, f, amplitude) -> tuple[float, float]:
     return total.stiffness, total.damping
 
 
+def _listed(values: np.ndarray, shown: int = 6) -> str:
+    """Numbers for a message, the first ``shown`` and how many more [-]."""
+    text = ", ".join(f"{v:.3g}" for v in values[:shown])
+    return text + (f" and {values.size - shown} more" if values.size > shown else "")
+
+
 def _first_repeating(measures: np.ndarray, tolerance: float) -> int | None:
     """First cycle (>= 1) from which every cycle agrees with the later ones."""
     count = len(measures)
@@ -444,6 +455,9 @@ class ParameterEstimate:
         95 % interval from the Jacobian (on the logarithm, so positive).
     bootstrap_lower, bootstrap_upper : float
         95 % percentile interval of the bootstrap over tests (NaN without).
+        With a dozen tests it holds the truth less often (measured 80-96 %
+        per parameter, the Jacobian's 90-98 %): ``lower`` to ``upper`` is
+        the 95 % interval.
     status : str
         "determined", "not determined", "fixed" or "assumed".
     note : str

@@ -495,13 +495,33 @@ def check_plausible_height(path, chainage: np.ndarray, height: np.ndarray) -> No
         "levels", RailrideWarning, stacklevel=2)
 
 
+#: The [track] keys of a synthesis only, refused beside a measured profile_file.
+SYNTHESIS_KEYS = ("band_min", "band_max", "spacing")
+
+
+def synthesis_key_error(key: str, where: str = "", value: float | None = None
+                        ) -> InputError:
+    """The refusal of ``key`` (of :data:`SYNTHESIS_KEYS`) beside a profile_file.
+
+    ``where`` leads the message (a file's line), ``value`` [m] is shown.
+    """
+    what = "sample spacing" if key == "spacing" else "band"
+    shown = "" if value is None else f" = {value:.10g} m"
+    return InputError(
+        f"{where}[track] {key}{shown} is the synthesised level's {what}, and a "
+        "measured profile_file is used as recorded (not resampled or filtered); "
+        "allowed: band_min, band_max and spacing left out beside profile_file "
+        "(resample or filter the file first)")
+
+
 def check_synthesis_unset(track: Mapping) -> None:
     """Refuse a synthesis's band or spacing beside a measured ``profile_file``.
 
     ``band_min`` and ``band_max`` bound the synthesised level's wavelengths
     and ``spacing`` is its sample spacing; a measured file is used as
     recorded, at its own spacing, so either set beside it would be ignored
-    without a word.
+    without a word. Here a value away from its default is refused; the
+    scenario loader and :func:`railride.track` refuse one given at all.
 
     Raises
     ------
@@ -510,19 +530,9 @@ def check_synthesis_unset(track: Mapping) -> None:
     """
     from .sections import TRACK
 
-    for key in ("band_min", "band_max"):
+    for key in SYNTHESIS_KEYS:
         if track[key] != TRACK[key].default:
-            raise InputError(
-                f"[track] {key} = {track[key]:.10g} m bounds a synthesised level's "
-                "wavelengths; a measured profile_file is used as recorded (not "
-                "filtered); allowed: leave band_min and band_max out, or filter "
-                "the file to the band first")
-    if track["spacing"] != TRACK["spacing"].default:
-        raise InputError(
-            f"[track] spacing = {track['spacing']:.10g} m is a synthesised level's "
-            "sample spacing; a measured profile_file is used at its own spacing "
-            "(not resampled); allowed: leave spacing out, or resample the file "
-            "first")
+            raise synthesis_key_error(key, value=track[key])
 
 
 def track_profile(track: Mapping, spectrum: str, seed: int, length: float,

@@ -289,6 +289,14 @@ def resolve_values(data: dict, path=None, text: str = "") -> Scenario:
         _merge_element_file(values["element"], path, text)
     if values.get("vehicle", {}).get("carbody_modes_file"):
         _merge_carbody_modes(values["vehicle"], path, text)
+    if values.get("track", {}).get("profile_file"):
+        from .build import SYNTHESIS_KEYS, synthesis_key_error
+
+        # given at all, at its default too: a measured file is used as recorded
+        for key in SYNTHESIS_KEYS:
+            if key in data["track"]:
+                where = _where(path, text, "track", key)
+                raise ScenarioError(str(synthesis_key_error(key, f"{where}: ")))
     name = values["scenario"]["name"]
     if not re.fullmatch(r"[A-Za-z0-9_.-]+", name) or set(name) == {"."}:
         raise ScenarioError(

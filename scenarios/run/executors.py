@@ -43,7 +43,7 @@ from ...errors import InputError, InputsChanged, WorkerLost
 from .points import RunPoint, run_point
 
 __all__ = ["sweep_task", "dask_task", "run_here", "run_local", "run_dask",
-           "verify_inputs", "check_scheduler"]
+           "verify_inputs", "check_scheduler", "check_script_guard"]
 
 #: How long a Dask client waits for the scheduler before giving up [s].
 DASK_CONNECT_TIMEOUT = 10.0
@@ -178,6 +178,69 @@ def _stop_pool(pool: ProcessPoolExecutor) -> None:
             with contextlib.suppress(Exception):
                 process.terminate()
     pool.shutdown(wait=False, cancel_futures=True)
+
+
+def _guarded(tree, line: int) -> bool:
+    """Whether ``line`` lies in an ``if __name__ == "__main__":`` block."""
+    import ast
+
+    def is_guard(test) -> bool:
+        if not (isinstance(test, ast.Compare) and len(test.ops) == 1
+                and isinstance(test.ops[0], ast.Eq)):
+            return False
+        sides = [test.left, test.comparators[0]]
+        return any(isinstance(a, ast.Name) and a.id == "__name__"
+                   and isinstance(b, ast.Constant) and b.value == "__main__"
+                   for a, b in (sides, sides[::-1]))
+
+    return any(isinstance(node, ast.If) and is_guard(node.test)
+               and node.body[0].lineno <= line <= node.body[-1].end_lineno
+               for node in ast.walk(tree))
+
+
+def check_script_guard(workers: int) -> None:
+    """Refuse local workers a script would start from its top level, unguarded.
+
+    Each worker is a new process (the "spawn" start method), and
+    multiprocessing makes it import the script that started the sweep (as
+    ``__mp_main__``), so that anything the script defines can be sent to
+    it. Its top-level code runs again in every worker: a sweep started there
+    starts again in each, finds its own folder locked, and the worker dies
+    (measured: "a worker process died", 1 of 3 points done). A call under
+    ``if __name__ == "__main__":`` is not run again. An interactive session,
+    ``python -c`` and a package's ``__main__`` are not imported again.
+
+    Raises
+    ------
+    InputError
+        For a sweep with ``workers`` > 1 that the script started outside
+        that block (named by file and line).
+    """
+    import ast
+    import sys
+
+    main = sys.modules.get("__main__")
+    path = getattr(main, "__file__", None)
+    name = getattr(getattr(main, "__spec__", None), "name", None) or ""
+    if path is None or name == "__main__" or name.endswith(".__main__"):
+        return
+    line, frame = None, sys._getframe(1)
+    while frame is not None:  # the script's own top-level line of the call
+        if frame.f_globals is vars(main) and frame.f_code.co_name == "<module>":
+            line = frame.f_lineno
+        frame = frame.f_back
+    if line is None:
+        return  # not on the script's stack (a thread of it, a callback)
+    try:
+        tree = ast.parse(Path(path).read_bytes(), path)
+    except (OSError, SyntaxError, ValueError):
+        return  # not a source file railride can read: nothing to say
+    if not _guarded(tree, line):
+        raise InputError(
+            f"{path}, line {line}: a sweep on {workers} workers starts them as new "
+            "processes, and each imports this script and runs its top level again "
+            "(this sweep too); allowed: the script's calls under "
+            "'if __name__ == \"__main__\":', or workers = 1")
 
 
 def run_local(workers: int, values, todo, base_dir, inputs, record) -> None:

@@ -46,7 +46,13 @@ from ..output.files import (
 )
 from ..output.progress import Progress
 from ..output.tables import write_table
-from .executors import check_scheduler, run_dask, run_here, run_local
+from .executors import (
+    check_scheduler,
+    check_script_guard,
+    run_dask,
+    run_here,
+    run_local,
+)
 from .points import RunPoint, grid
 from .ride import coach_references
 from .screening import check_screen
@@ -336,7 +342,10 @@ def run_sweep(
         If the scenario fails validation (nothing starts), for a bad worker
         count (1 to :func:`~.resources.max_workers`), scheduler address or
         run name, a folder of another sweep or of changed inputs, a folder
-        another sweep is writing, or results that cannot be written.
+        another sweep is writing, or results that cannot be written; for
+        local workers that a script starts outside ``if __name__ ==
+        "__main__":`` (each would run the script again,
+        :func:`~.executors.check_script_guard`).
     InputsChanged
         When an input file changed while the sweep ran: it stops, the points
         done on the old content are kept (a new sweep folder is needed for
@@ -366,6 +375,8 @@ def run_sweep(
     validate(scenario, max_memory, workers=workers)  # --workers, or [sweep] workers
     if workers is None:
         workers = scenario.values.get("sweep", {}).get("workers", 1)
+    if workers > 1 and scheduler is None:
+        check_script_guard(workers)
     inputs = scenario_inputs(scenario)
     folder = Path(results) / scenario.name / (run or sweep_folder_name(scenario))
     try:

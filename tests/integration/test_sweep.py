@@ -165,6 +165,41 @@ def test_parallel_local_workers_give_the_same_table(small_scenario, tmp_path,
     assert _table(two.folder) == reference  # bit for bit, any order
 
 
+SCRIPT = """import railride
+
+def main():
+    summary = railride.load_scenario({path!r}).run(results={results!r})
+    print(summary.verdict, summary.computed)
+
+{call}
+"""
+
+
+def test_a_script_starting_workers_unguarded_is_refused(small_scenario, tmp_path):
+    """Each spawned worker imports the script that started the sweep: at its
+    top level, the sweep started again in every worker, which died on the
+    locked folder ("a worker process died", 1 of 3 points done)."""
+    path = small_scenario(kind="sweep", speeds='["100 km/h", "120 km/h"]',
+                          distance="400 m", extra="\n[sweep]\nworkers = 2\n")
+    script = tmp_path / "study.py"
+    for call, code in (("main()", 1), ("if __name__ == '__main__':\n    main()", 0)):
+        script.write_text(SCRIPT.format(path=str(path), results=str(tmp_path / "res"),
+                                        call=call))
+        done = subprocess.run([sys.executable, str(script)], capture_output=True,
+                              text=True, cwd=tmp_path, timeout=300)
+        assert done.returncode == code, done.stderr
+        if code:
+            assert done.stderr.strip().splitlines()[-1] == (
+                f"railride.errors.InputError: {script}, line 7: a sweep on 2 "
+                "workers starts them as new processes, and each imports this script "
+                "and runs its top level again (this sweep too); allowed: the "
+                "script's calls under 'if __name__ == \"__main__\":', or workers "
+                "= 1")
+            assert not (tmp_path / "res").exists()  # nothing started
+        else:
+            assert done.stdout.split() == ["PASS", "2"]
+
+
 def test_sigkill_of_the_main_process_leaves_no_orphans_and_resumes(
         small_scenario, tmp_path, reference):
     path = small_scenario(**GRID)

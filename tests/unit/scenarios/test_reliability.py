@@ -21,6 +21,7 @@ from railride.errors import InputError
 from railride.scenarios.cli import main
 from railride.scenarios.config import build
 from railride.scenarios.config.loader import load_scenario
+from railride.scenarios.config.sections import TRACK
 
 SCENARIO = """[scenario]
 name = "h"
@@ -288,17 +289,25 @@ def test_a_speed_listed_twice_is_refused():
         railride.run(track=track, speeds=["160 km/h", 160 / 3.6])
 
 
-def test_a_band_beside_a_measured_profile_is_refused(tmp_path, capsys):
-    """band_min/band_max bound a synthesis; a measured file is not filtered."""
+@pytest.mark.parametrize("value", ['"5 m"', '"3 m"'])
+def test_a_band_beside_a_measured_profile_is_refused(tmp_path, capsys, value):
+    """band_min/band_max bound a synthesis; a measured file is not filtered.
+    At its default (a copy of ride_quality.toml sets both) the key was
+    ignored without a word."""
     write_profile(tmp_path / "line.csv", 1.0)
-    path = scenario(tmp_path, '[track]\nprofile_file = "line.csv"\nband_min = '
-                    '"5 m"\n')
+    path = scenario(tmp_path, f'[track]\nprofile_file = "line.csv"\nband_min = '
+                    f'{value}\n')
     err = one_line_error(capsys, "validate", str(path))
-    assert "[track] band_min = 5 m bounds a synthesised level's wavelengths; a " \
-        "measured profile_file is used as recorded (not filtered)" in err
-    with pytest.raises(InputError, match="band_max = 40 m bounds"):
-        railride.track(profile_file=tmp_path / "line.csv", band_max="40 m")
-    railride.track(profile_file=tmp_path / "line.csv", band_max="150 m")  # default
+    assert f"{path}:11: [track] band_min is the synthesised level's band, and a " \
+        "measured profile_file is used as recorded (not resampled or filtered)" in err
+    for band_max in ("40 m", "150 m"):  # the default too
+        with pytest.raises(InputError, match=r"^railride.track\(\): \[track\] "
+                           r"band_max is the synthesised level's band"):
+            railride.track(profile_file=tmp_path / "line.csv", band_max=band_max)
+    with pytest.raises(InputError, match="spacing = 0.5 m is the synthesised "
+                       "level's sample spacing"):  # values made in Python
+        build.check_synthesis_unset({**{k: f.default for k, f in TRACK.items()},
+                                     "spacing": 0.5})
 
 
 def test_a_profile_file_may_be_a_path(tmp_path):
