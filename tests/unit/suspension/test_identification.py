@@ -6,6 +6,7 @@ parameters, and the paper's S and D are its printed numbers.
 """
 
 import math
+import re
 from dataclasses import replace
 
 import numpy as np
@@ -452,8 +453,27 @@ def test_a_loop_that_never_repeats_is_named(per_cycle, cycles):
     growth = 0.03 if cycles > 3 else 0.3
     drifting = replace(record, source="rig.csv",
                        force=record.force * (1 + growth * record.time))
-    with pytest.raises(InputError, match=r"never stabilises.*allowed 1(\.6)? %"):
+    with pytest.raises(InputError, match=r"never stabilises: over its \d cycles S "
+                       r"changes by up to [\d.]+ % and D by up to [\d.e-]+ from cycle "
+                       r"to cycle \(D of the cycles [\d., ]+; allowed 1(\.6)? % of S "
+                       r"and 0.01(6)? of D"):
         measure_record(drifting)
+
+
+def test_a_loop_whose_d_never_repeats_names_d():
+    """Noise on the displacement moves each cycle's loop area, not its S: the
+    refusal named S alone ("1.1 %, allowed 3.1 %"), which was within bounds."""
+    (record,) = synthesise_records(P, [(0.3e-3, 0.5)], cycles=4, samples_per_cycle=80,
+                                   noise=0.005, preload=5e3, offset=2e-3, seed=1)
+    rng = np.random.default_rng(1)
+    noisy = replace(record, source="rig.csv", displacement=record.displacement
+                    + 0.005 * 0.3e-3 * rng.standard_normal(record.time.size))
+    with pytest.raises(InputError) as error:
+        measure_record(noisy)
+    said = re.search(r"S changes by up to ([\d.]+) % and D by up to ([\d.]+) .*"
+                     r"allowed ([\d.]+) % of S and ([\d.]+) of D", str(error.value))
+    s_change, d_change, s_allowed, d_allowed = map(float, said.groups())
+    assert s_change < s_allowed and d_change > d_allowed  # D is what fails
 
 
 @pytest.mark.parametrize("change, message", [
