@@ -108,17 +108,30 @@ def draw_hysteresis(ax, response, run_in: float = 0.0, elements=None, color=None
                     label=None):
     """Secondary element force [kN] against compression [mm] in the vehicle.
 
+    Elements whose loops are the same, sample for sample (the two of a
+    bogie in the vertical model), are drawn once and named together
+    ("front_1 = front_2"): drawn apart, the second hid the first.
+
     Parameters
     ----------
     elements : sequence of str, optional
-        Element names (default all); ``label`` replaces the element name.
+        Element names (default all); ``label`` replaces the element names.
     """
     late = _late(response, run_in)
+    loops: list[tuple[list[str], np.ndarray, np.ndarray]] = []
     for name, z, force in zip(late.element_names, late.element_compression,
                               late.element_force, strict=True):
         if elements is not None and name not in elements:
             continue
-        ax.plot(z * 1e3, force / 1e3, lw=0.5, color=color, label=label or name)
+        same = next((loop for loop in loops if np.array_equal(loop[1], z)
+                     and np.array_equal(loop[2], force)), None)
+        if same is not None:
+            same[0].append(name)
+        else:
+            loops.append(([name], z, force))
+    for names, z, force in loops:
+        ax.plot(z * 1e3, force / 1e3, lw=0.5, color=color,
+                label=label or " = ".join(names))
     ax.set_xlabel("element compression [mm]")
     ax.set_ylabel("element force [kN]")
     ax.grid(alpha=0.3)

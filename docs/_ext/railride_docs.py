@@ -241,7 +241,7 @@ class ScenarioSections(_GeneratedDirective):
             comment = comments.get(id(schema), "")
             comment = re.sub(r"^\[[a-z]+\]:\s*", "", comment)
             if comment:
-                out += [esc(comment[:1].upper() + comment[1:]), ""]
+                out += [doc_text(comment[:1].upper() + comment[1:]), ""]
             if kinds != list(KINDS):
                 out += ["Kinds " + ", ".join(lit(k) for k in kinds) + ".", ""]
             elif "every kind" not in comment:
@@ -257,11 +257,18 @@ class ScenarioSections(_GeneratedDirective):
 
 
 def doc_text(text: str) -> str:
-    """A schema key's one-line doc as reST: command-line options as literals."""
+    """A schema's one-line doc as reST: ````x```` and command-line options as
+    literals, the rest escaped."""
     if not text:
         return "--"
-    parts = re.split(r"(--[a-z][a-z-]*)", text)
-    return "".join(lit(p) if p.startswith("--") else esc(p) for p in parts)
+    out = []
+    for n, part in enumerate(re.split(r"``([^`]+)``", text)):
+        if n % 2:  # inside ``...``
+            out.append(lit(part))
+            continue
+        out += [lit(p) if p.startswith("--") else esc(p)
+                for p in re.split(r"(--[a-z][a-z-]*)", part)]
+    return "".join(out)
 
 
 def _attribute_docs(module) -> dict[str, str]:
