@@ -28,7 +28,7 @@ from ..vehicle.track import TrackProfile
 from ..vehicle.track.defects import WheelFlat
 from ..vehicle.track.structure import TrackModel, track_parameter_set
 from .config import sections
-from .config.build import track_profile
+from .config.build import check_synthesis_unset, track_profile
 from .config.loader import resolve_section
 from .run.collection import RunCollection, rate_run
 from .run.points import check_flats, check_ramp_rated
@@ -138,14 +138,10 @@ def track(spectrum: str = "ore-b176-low", length=None, seed: int = 1,
         raise InputError("railride.track(): a measured profile_file has no spectrum "
                          f"or seed (given {spectrum!r}, seed {seed!r}); allowed: "
                          "profile_file alone, or a spectrum and seed without it")
-    if keys.get("profile_file"):  # given at all: the file is used as recorded
-        from .config.build import SYNTHESIS_KEYS, synthesis_key_error
-
-        for key in SYNTHESIS_KEYS:
-            if key in keys:
-                raise synthesis_key_error(key, "railride.track(): ")
     given = {"spectra": [spectrum], "seeds": [seed], **keys}
     values = resolve_section("track", sections.TRACK, given, _called("track"))
+    if values["profile_file"]:  # a band or spacing given: refused, or warned of
+        check_synthesis_unset(values, keys, lambda key: "railride.track(): ")
     if length is None:
         length = 0.0 if values["profile_file"] else 2000.0
     else:

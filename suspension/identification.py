@@ -342,18 +342,22 @@ def measure_record(record: RigRecord, tolerance: float = 0.01) -> MeasuredTest:
     allowance = tolerance + 4.0 * noise / (np.median(measures[:, 0]) * amplitude)
     dropped = _first_repeating(measures, allowance)
     if dropped is None or count - dropped < 2:
-        # each of S (relative) and D (itself dimensionless) against the
-        # allowance, as _first_repeating compares them
-        s_changes = np.abs(np.diff(measures[:, 0])) / measures[1:, 0]
-        d_changes = np.abs(np.diff(measures[:, 1]))
+        # as _first_repeating judges the cycles after the first: each of S
+        # (relative) and D (itself dimensionless) against their median
+        later = measures[1:]
+        median = np.median(later, axis=0)
+        s_off = float(np.max(np.abs(later[:, 0] - median[0]))) / abs(median[0])
+        d_off = float(np.max(np.abs(later[:, 1] - median[1])))
+        failing = " and ".join(name for name, off in (("S", s_off), ("D", d_off))
+                               if off > allowance) or "S and D"
         raise InputError(
-            f"{record.where}: the loop never stabilises: over its {count} cycles "
-            f"S changes by up to {100 * float(s_changes.max(initial=0)):.2g} % and "
-            f"D by up to {float(d_changes.max(initial=0)):.2g} from cycle to cycle "
-            f"(D of the cycles {_listed(measures[:, 1])}; allowed "
-            f"{100 * allowance:.2g} % of S and {allowance:.2g} of D: the tolerance "
-            f"{100 * tolerance:g} % and the force's noise); allowed: a record "
-            "whose last cycles repeat (record more cycles, or raise the tolerance)")
+            f"{record.where}: the loop never stabilises: over the {count - 1} "
+            f"cycles after the first, {failing} departs from the median by more "
+            f"than the tolerance {100 * tolerance:g} % and the force's noise allow: "
+            f"S by up to {100 * s_off:.2g} % (allowed {100 * allowance:.2g} %), D by "
+            f"up to {d_off:.2g} (allowed {allowance:.2g}; D of the cycles "
+            f"{_listed(measures[:, 1])}); allowed: a record whose last cycles "
+            "repeat (record more cycles, or raise the tolerance)")
     used = slice(dropped, count)
     mean_z, mean_f = zc[used].mean(axis=0), fc[used].mean(axis=0)
     force_offset = float(fc[used, :-1].mean())

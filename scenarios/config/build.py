@@ -499,29 +499,24 @@ def check_plausible_height(path, chainage: np.ndarray, height: np.ndarray) -> No
 SYNTHESIS_KEYS = ("band_min", "band_max", "spacing")
 
 
-def synthesis_key_error(key: str, where: str = "", value: float | None = None
-                        ) -> InputError:
-    """The refusal of ``key`` (of :data:`SYNTHESIS_KEYS`) beside a profile_file.
-
-    ``where`` leads the message (a file's line), ``value`` [m] is shown.
-    """
+def _synthesis_key(key: str, value: float, where: str) -> str:
     what = "sample spacing" if key == "spacing" else "band"
-    shown = "" if value is None else f" = {value:.10g} m"
-    return InputError(
-        f"{where}[track] {key}{shown} is the synthesised level's {what}, and a "
-        "measured profile_file is used as recorded (not resampled or filtered); "
-        "allowed: band_min, band_max and spacing left out beside profile_file "
-        "(resample or filter the file first)")
+    return (f"{where}[track] {key} = {value:.10g} m is the synthesised level's "
+            f"{what}, and a measured profile_file is used as recorded (not "
+            "resampled or filtered)")
 
 
-def check_synthesis_unset(track: Mapping) -> None:
+def check_synthesis_unset(track: Mapping, given=None, where=lambda key: "") -> None:
     """Refuse a synthesis's band or spacing beside a measured ``profile_file``.
 
     ``band_min`` and ``band_max`` bound the synthesised level's wavelengths
     and ``spacing`` is its sample spacing; a measured file is used as
     recorded, at its own spacing, so either set beside it would be ignored
-    without a word. Here a value away from its default is refused; the
-    scenario loader and :func:`railride.track` refuse one given at all.
+    without a word. A value away from its default is refused; one of the
+    keys ``given`` (those a file or call names) at its default is ignored,
+    with a warning: a copy of ``ride_quality.toml`` gives both band keys at
+    their defaults, and an archived run folder made so still runs.
+    ``where(key)`` leads the messages (a file's line).
 
     Raises
     ------
@@ -532,7 +527,13 @@ def check_synthesis_unset(track: Mapping) -> None:
 
     for key in SYNTHESIS_KEYS:
         if track[key] != TRACK[key].default:
-            raise synthesis_key_error(key, value=track[key])
+            raise InputError(_synthesis_key(key, track[key], where(key)) + "; allowed: "
+                             "band_min, band_max and spacing left out beside "
+                             "profile_file (resample or filter the file first)")
+        if given is not None and key in given:
+            warnings.warn(RailrideWarning(
+                _synthesis_key(key, track[key], where(key)) + ": it is ignored; "
+                f"allowed without this warning: {key} left out"), stacklevel=3)
 
 
 def track_profile(track: Mapping, spectrum: str, seed: int, length: float,

@@ -165,6 +165,22 @@ def _where(path, text, section, key) -> str:
     return f"{name}:{line}" if line else f"{name}"
 
 
+def given_keys(scenario: Scenario, section: str):
+    """The keys a scenario's file gives in ``section``, and where each stands.
+
+    Returns
+    -------
+    tuple
+        (set of the keys, ``where(key)``: "file:line: " for a message); no
+        keys for a scenario made without a file.
+    """
+    if not scenario.source:
+        return set(), lambda key: ""
+    given = tomllib.loads(scenario.source).get(section, {})
+    path, text = scenario.path, scenario.source
+    return set(given), lambda key: f"{_where(path, text, section, key)}: "
+
+
 def _resolve(value, spec: Field, label: str):
     if spec.many:
         if not isinstance(value, list):
@@ -289,14 +305,6 @@ def resolve_values(data: dict, path=None, text: str = "") -> Scenario:
         _merge_element_file(values["element"], path, text)
     if values.get("vehicle", {}).get("carbody_modes_file"):
         _merge_carbody_modes(values["vehicle"], path, text)
-    if values.get("track", {}).get("profile_file"):
-        from .build import SYNTHESIS_KEYS, synthesis_key_error
-
-        # given at all, at its default too: a measured file is used as recorded
-        for key in SYNTHESIS_KEYS:
-            if key in data["track"]:
-                where = _where(path, text, "track", key)
-                raise ScenarioError(str(synthesis_key_error(key, f"{where}: ")))
     name = values["scenario"]["name"]
     if not re.fullmatch(r"[A-Za-z0-9_.-]+", name) or set(name) == {"."}:
         raise ScenarioError(

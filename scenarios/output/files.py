@@ -220,13 +220,29 @@ def _refuse_existing(final: Path) -> None:
 _SHOWN: contextvars.ContextVar[list[str] | None] = contextvars.ContextVar(
     "railride_warnings", default=None)
 #: The recorder's place in ``warnings.showwarning``: the function it passes each
-#: warning on to, how many recordings are open, and whether they added
-#: :data:`_SHOW_AGAIN` to the filters.
-_RECORDER = {"next": None, "open": 0, "added": False}
-#: A filter after all others, with the action Python takes where none matches
-#: ("default": once per place); adding it makes Python forget what it has shown.
-_SHOW_AGAIN = ("default", None, RailrideWarning, None, 0)
+#: warning on to, and how many recordings are open.
+_RECORDER = {"next": None, "open": 0}
 _RECORDER_LOCK = threading.Lock()
+
+
+def _forget_shown() -> None:
+    """Make Python forget which RailrideWarnings it has shown once per place.
+
+    Under the "default" action (and "module") a warning is shown once per
+    place: each module's ``__warningregistry__`` holds those shown. Only
+    railride's are taken out, so the user's own and other libraries'
+    warnings, and the "once" action's registry, are left as they were.
+    """
+    for module in list(sys.modules.values()):
+        try:  # the module's own dict: a lazy module's __getattr__ is not run
+            registry = vars(module).get("__warningregistry__")
+        except TypeError:  # not a module (something placed in sys.modules)
+            continue
+        if not isinstance(registry, dict):
+            continue
+        for key in [k for k in list(registry) if isinstance(k, tuple) and len(k) == 3
+                    and isinstance(k[1], type) and issubclass(k[1], RailrideWarning)]:
+            registry.pop(key, None)
 
 
 def _record(message, category, filename, lineno, file=None, line=None):
@@ -250,11 +266,12 @@ def recording_warnings():
     second one adds to the same list. Warnings a helper process or a sweep's
     worker shows are not among them.
 
-    A warning Python has shown once already in the process (by an earlier
-    run or :meth:`~railride.Scenario.validate` in the same notebook) is
-    shown, and recorded, again: the block starts with Python's record of
-    shown warnings cleared. The caller's filters still decide ("ignore",
-    "error", "once" hold as set).
+    A RailrideWarning Python has shown once already in the process (by an
+    earlier run or :meth:`~railride.Scenario.validate` in the same
+    notebook) is shown, and recorded, again: the block starts with Python's
+    record of the railride warnings it has shown per place cleared
+    (:func:`_forget_shown`). The caller's filters still decide: "ignore",
+    "error" and "once" (once per process) hold as set.
     """
     import warnings
 
@@ -266,23 +283,15 @@ def recording_warnings():
         if warnings.showwarning is not _record:
             _RECORDER["next"] = warnings.showwarning
             warnings.showwarning = _record
-        if not _RECORDER["open"]:
-            _RECORDER["added"] = _SHOW_AGAIN not in warnings.filters
         _RECORDER["open"] += 1
-        # appending a filter clears Python's "shown once" registries; one
-        # present already is left in its place (and they are cleared all the same)
-        warnings.filterwarnings("default", category=RailrideWarning, append=True)
+        _forget_shown()
     try:
         yield _SHOWN.get()
     finally:
         with _RECORDER_LOCK:
             _RECORDER["open"] -= 1
-            if not _RECORDER["open"]:
-                if warnings.showwarning is _record:
-                    warnings.showwarning = _RECORDER["next"]
-                if _RECORDER["added"]:
-                    with contextlib.suppress(ValueError):
-                        warnings.filters.remove(_SHOW_AGAIN)
+            if not _RECORDER["open"] and warnings.showwarning is _record:
+                warnings.showwarning = _RECORDER["next"]
         _SHOWN.reset(token)
 
 

@@ -487,9 +487,10 @@ def fit_report(out: Path, scenario, result, figures: list[str]) -> None:
                                 "estimate" if result.method == "time-domain" else
                                 "refitted") + "), percentile intervals (Efron and "
         "Tibshirani 1993). With a dozen tests they hold the truth less often than "
-        "95 % (measured: 80-96 % per parameter, where the Jacobian's held it "
-        "90-98 %): the 95 % interval is the Jacobian's; the bootstrap's shows "
-        "how much the estimate rests on particular tests.", "",
+        "95 % (measured on records fitted in the time domain: 80-96 % per "
+        "parameter, where the Jacobian's held it 90-98 %): the 95 % interval is "
+        "the Jacobian's; the bootstrap's shows how much the estimate rests on "
+        "particular tests.", "",
         "The fitted element is `fitted_element.toml`; a scenario reads it with "
         "`[element] parameters_file = \"fitted_element.toml\"`.", "",
         "| test | z_o [mm] | f [Hz] | S [kN/m] | fitted S | D [-] | fitted D | "

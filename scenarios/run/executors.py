@@ -180,22 +180,73 @@ def _stop_pool(pool: ProcessPoolExecutor) -> None:
     pool.shutdown(wait=False, cancel_futures=True)
 
 
-def _guarded(tree, line: int) -> bool:
-    """Whether ``line`` lies in an ``if __name__ == "__main__":`` block."""
+_UNKNOWN = object()
+
+
+def _in_worker(node):
+    """The value of an ``if``'s test in a spawned worker (_UNKNOWN if not plain).
+
+    There ``__name__`` is "__mp_main__"; constants, tuples, comparisons,
+    ``not``, ``and`` and ``or`` of them are evaluated, anything else unknown.
+    """
+    import ast
+    import operator
+
+    if isinstance(node, ast.Constant):
+        return node.value
+    if isinstance(node, ast.Name) and node.id == "__name__":
+        return "__mp_main__"
+    if isinstance(node, ast.Tuple | ast.List | ast.Set):
+        items = [_in_worker(e) for e in node.elts]
+        return _UNKNOWN if any(i is _UNKNOWN for i in items) else tuple(items)
+    if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.Not):
+        value = _in_worker(node.operand)
+        return value if value is _UNKNOWN else not value
+    if isinstance(node, ast.BoolOp):
+        values = [_in_worker(v) for v in node.values]
+        decisive = isinstance(node.op, ast.Or)  # the value that decides it
+        if any(v is not _UNKNOWN and bool(v) is decisive for v in values):
+            return decisive
+        return _UNKNOWN if any(v is _UNKNOWN for v in values) else not decisive
+    ops = {ast.Eq: operator.eq, ast.NotEq: operator.ne, ast.In: operator.contains,
+           ast.NotIn: operator.contains, ast.Is: operator.eq, ast.IsNot: operator.ne}
+    if isinstance(node, ast.Compare) and len(node.ops) == 1 and type(
+            node.ops[0]) in ops:
+        a, b = _in_worker(node.left), _in_worker(node.comparators[0])
+        if a is _UNKNOWN or b is _UNKNOWN:
+            return _UNKNOWN
+        op = type(node.ops[0])
+        try:
+            result = ops[op](b, a) if op in (ast.In, ast.NotIn) else ops[op](a, b)
+        except TypeError:
+            return _UNKNOWN
+        return not result if op is ast.NotIn else result
+    return _UNKNOWN
+
+
+def _guarded(tree, lines: list[int]) -> bool:
+    """Whether one of ``lines`` lies in a branch a spawned worker skips.
+
+    The branches are those of an ``if`` whose test reads ``__name__``: the
+    one its test does not take in the worker (the body of ``if __name__ ==
+    "__main__":``), or both where the test is more than constants and
+    ``__name__`` (``and len(sys.argv) > 1``: not known, taken as a guard).
+    """
     import ast
 
-    def is_guard(test) -> bool:
-        if not (isinstance(test, ast.Compare) and len(test.ops) == 1
-                and isinstance(test.ops[0], ast.Eq)):
-            return False
-        sides = [test.left, test.comparators[0]]
-        return any(isinstance(a, ast.Name) and a.id == "__name__"
-                   and isinstance(b, ast.Constant) and b.value == "__main__"
-                   for a, b in (sides, sides[::-1]))
-
-    return any(isinstance(node, ast.If) and is_guard(node.test)
-               and node.body[0].lineno <= line <= node.body[-1].end_lineno
-               for node in ast.walk(tree))
+    for node in ast.walk(tree):
+        if not (isinstance(node, ast.If) and any(
+                isinstance(n, ast.Name) and n.id == "__name__"
+                for n in ast.walk(node.test))):
+            continue
+        taken = _in_worker(node.test)
+        skipped = [node.body, node.orelse] if taken is _UNKNOWN else \
+            [node.orelse if taken else node.body]
+        for branch in skipped:
+            if branch and any(branch[0].lineno <= line <= branch[-1].end_lineno
+                              for line in lines):
+                return True
+    return False
 
 
 def check_script_guard(workers: int) -> None:
@@ -206,15 +257,19 @@ def check_script_guard(workers: int) -> None:
     ``__mp_main__``), so that anything the script defines can be sent to
     it. Its top-level code runs again in every worker: a sweep started there
     starts again in each, finds its own folder locked, and the worker dies
-    (measured: "a worker process died", 1 of 3 points done). A call under
-    ``if __name__ == "__main__":`` is not run again. An interactive session,
-    ``python -c`` and a package's ``__main__`` are not imported again.
+    (measured: "a worker process died", 1 of 3 points done). A call in a
+    branch of an ``if`` on ``__name__`` that the worker skips
+    (``if __name__ == "__main__":``, :func:`_guarded`) is not run again. The
+    script's lines are those of its frames on this thread's stack, and on
+    the main thread's for a sweep started by a thread of the script. An
+    interactive session, ``python -c``, a package's ``__main__`` and a
+    script whose source cannot be read (compiled only) are not checked.
 
     Raises
     ------
     InputError
         For a sweep with ``workers`` > 1 that the script started outside
-        that block (named by file and line).
+        such a block (named by file and line).
     """
     import ast
     import sys
@@ -224,22 +279,26 @@ def check_script_guard(workers: int) -> None:
     name = getattr(getattr(main, "__spec__", None), "name", None) or ""
     if path is None or name == "__main__" or name.endswith(".__main__"):
         return
-    line, frame = None, sys._getframe(1)
-    while frame is not None:  # the script's own top-level line of the call
-        if frame.f_globals is vars(main) and frame.f_code.co_name == "<module>":
-            line = frame.f_lineno
-        frame = frame.f_back
-    if line is None:
-        return  # not on the script's stack (a thread of it, a callback)
+    frames = [sys._getframe(1)]
+    if threading.current_thread() is not threading.main_thread():
+        frames.append(sys._current_frames().get(threading.main_thread().ident))
+    lines = []  # the script's lines on the stacks, innermost first
+    for frame in frames:
+        while frame is not None:
+            if frame.f_globals is vars(main):
+                lines.append(frame.f_lineno)
+            frame = frame.f_back
+    if not lines:
+        return  # not on the script's stacks (a callback of a library)
     try:
         tree = ast.parse(Path(path).read_bytes(), path)
     except (OSError, SyntaxError, ValueError):
         return  # not a source file railride can read: nothing to say
-    if not _guarded(tree, line):
+    if not _guarded(tree, lines):
         raise InputError(
-            f"{path}, line {line}: a sweep on {workers} workers starts them as new "
-            "processes, and each imports this script and runs its top level again "
-            "(this sweep too); allowed: the script's calls under "
+            f"{path}, line {lines[-1]}: a sweep on {workers} workers starts them as "
+            "new processes, and each imports this script and runs its top level "
+            "again (this sweep too); allowed: the script's calls under "
             "'if __name__ == \"__main__\":', or workers = 1")
 
 

@@ -17,8 +17,8 @@ figure and a report.
 
 from __future__ import annotations
 
-import functools
 import math
+import threading
 import time
 import warnings
 from collections.abc import Mapping
@@ -400,12 +400,8 @@ def line_pieces(scenario: Scenario, profiles: bool = True, warn: bool = True):
         return [LinePiece(profile, 0.0, length)], []
     from ...vehicle.track.line import WindowedProfile
 
-    kept = _geometry.cache_info().hits
-    geometry = _geometry(path, file_digest(path)[0], line["max_gap"], line["on_gap"],
-                         line["repeated"], line["backwards"])
-    if warn and _geometry.cache_info().hits > kept:  # what its reading said, again
-        for message in geometry.warnings:
-            warnings.warn(message, RailrideWarning, stacklevel=2)
+    geometry = _geometry((path, file_digest(path)[0], line["max_gap"], line["on_gap"],
+                          line["repeated"], line["backwards"]), warn)
     if geometry.pieces and warn:
         worst = max(geometry.pieces, key=lambda p: float(np.max(np.abs(p.height))))
         check_plausible_height(path, worst.chainage, worst.height)
@@ -451,21 +447,38 @@ def line_pieces(scenario: Scenario, profiles: bool = True, warn: bool = True):
     return pieces, events
 
 
-@functools.lru_cache(maxsize=1)
-def _geometry(path: Path, digest: str, max_gap, on_gap, repeated, backwards):
+#: The last geometry read: {(path, digest, the [line] repairs): geometry}.
+_KEPT_GEOMETRY: dict = {}
+_KEPT_LOCK = threading.Lock()
+
+
+def _geometry(key: tuple, warn: bool):
     """The geometry file read and repaired, once for a validation and its run.
 
     A 500 km CSV took 4.9 s to read, and was read by the validation and
-    again by the run. The key holds the SHA-256 of the file's content
+    again by the run. ``key`` is (path, SHA-256 of the file's content
     (:func:`~..config.inputs.file_digest`, as measured profiles are kept),
-    never its time stamp: a file replaced by another of the same size and
-    time (``cp -p``) is read again. The pieces' heights are read-only, so
-    the one reading is shared safely; the last one is kept.
+    max_gap, on_gap, repeated, backwards), never a time stamp: a file
+    replaced by another of the same size and time (``cp -p``) is read
+    again. The pieces' heights are read-only, so the one reading is shared
+    safely; the last one is kept. A kept reading says again, with ``warn``,
+    what its reading warned of (a notebook's second run records it too).
     """
     from ...vehicle.track.measured import read_geometry
 
-    return read_geometry(path, spacing=None, max_gap=max_gap, on_gap=on_gap,
-                         repeated=repeated, backwards=backwards)
+    with _KEPT_LOCK:
+        kept = _KEPT_GEOMETRY.get(key)
+    if kept is not None:
+        for message in kept.warnings if warn else ():
+            warnings.warn(message, RailrideWarning, stacklevel=3)
+        return kept
+    path, _, max_gap, on_gap, repeated, backwards = key
+    geometry = read_geometry(path, spacing=None, max_gap=max_gap, on_gap=on_gap,
+                             repeated=repeated, backwards=backwards)
+    with _KEPT_LOCK:
+        _KEPT_GEOMETRY.clear()
+        _KEPT_GEOMETRY[key] = geometry
+    return geometry
 
 
 def _synthesised(track: Mapping, line: Mapping, point, length: float):

@@ -129,5 +129,11 @@ def validate(scenario: Scenario, max_memory: int | None = None,
                 check_workers(workers)
         except InputError as error:
             raise InputError(f"{scenario.path}: {error}") from None
+    track = scenario.values.get("track")
+    if track is not None and track["profile_file"]:  # what the file itself gives
+        from ..config.build import check_synthesis_unset
+        from ..config.loader import given_keys
+
+        check_synthesis_unset(track, *given_keys(scenario, "track"))
     limit = DEFAULT_MAX_MEMORY if max_memory is None else max_memory
     return KINDS[scenario.kind].check_function()(scenario, limit, results)

@@ -217,10 +217,11 @@ def test_keys_one_kind_of_line_does_not_apply_are_refused(tmp_path):
     assert "1 line of 3.0 km in 1 piece(s)" in railride.load_scenario(
         line_file(tmp_path, distance="3 km", track=measured)).validate()
     for track, message in (
-            ('spacing = "1 m"', r"\[track\] spacing = 1 m is a synthesised level's "
-             "sample spacing; a measured profile_file is used at its own spacing"),
-            ('band_min = "5 m"', r"\[track\] band_min = 5 m bounds a synthesised "
-             "level's wavelengths")):
+            ('spacing = "1 m"', r"line.toml:11: \[track\] spacing = 1 m is the "
+             "synthesised level's sample spacing, and a measured profile_file is "
+             r"used as recorded \(not resampled"),
+            ('band_min = "5 m"', r"\[track\] band_min = 5 m is the synthesised "
+             "level's band")):
         scenario = railride.load_scenario(line_file(tmp_path, distance="3 km",
                                                     track=measured + track))
         with pytest.raises(railride.InputError, match=message):

@@ -21,7 +21,6 @@ from railride.errors import InputError
 from railride.scenarios.cli import main
 from railride.scenarios.config import build
 from railride.scenarios.config.loader import load_scenario
-from railride.scenarios.config.sections import TRACK
 
 SCENARIO = """[scenario]
 name = "h"
@@ -289,25 +288,30 @@ def test_a_speed_listed_twice_is_refused():
         railride.run(track=track, speeds=["160 km/h", 160 / 3.6])
 
 
-@pytest.mark.parametrize("value", ['"5 m"', '"3 m"'])
-def test_a_band_beside_a_measured_profile_is_refused(tmp_path, capsys, value):
+def test_a_band_beside_a_measured_profile_is_refused(tmp_path, capsys):
     """band_min/band_max bound a synthesis; a measured file is not filtered.
     At its default (a copy of ride_quality.toml sets both) the key was
-    ignored without a word."""
+    ignored without a word: now with a warning (an archived run folder made
+    so still runs)."""
     write_profile(tmp_path / "line.csv", 1.0)
-    path = scenario(tmp_path, f'[track]\nprofile_file = "line.csv"\nband_min = '
-                    f'{value}\n')
+    path = scenario(tmp_path, '[track]\nprofile_file = "line.csv"\nband_min = '
+                    '"5 m"\n')
     err = one_line_error(capsys, "validate", str(path))
-    assert f"{path}:11: [track] band_min is the synthesised level's band, and a " \
-        "measured profile_file is used as recorded (not resampled or filtered)" in err
-    for band_max in ("40 m", "150 m"):  # the default too
-        with pytest.raises(InputError, match=r"^railride.track\(\): \[track\] "
-                           r"band_max is the synthesised level's band"):
-            railride.track(profile_file=tmp_path / "line.csv", band_max=band_max)
-    with pytest.raises(InputError, match="spacing = 0.5 m is the synthesised "
-                       "level's sample spacing"):  # values made in Python
-        build.check_synthesis_unset({**{k: f.default for k, f in TRACK.items()},
-                                     "spacing": 0.5})
+    assert f"{path}:11: [track] band_min = 5 m is the synthesised level's band, " \
+        "and a measured profile_file is used as recorded (not resampled or " \
+        "filtered); allowed: band_min, band_max and spacing left out" in err
+    path.write_text(path.read_text().replace('"5 m"', '"3 m"'))  # the default
+    assert main(["validate", str(path)]) == 0
+    assert f"{path}:11: [track] band_min = 3 m is the synthesised level's band, " \
+        "and a measured profile_file is used as recorded (not resampled or " \
+        "filtered): it is ignored; allowed without this warning: band_min left " \
+        "out" in capsys.readouterr().err
+    with pytest.raises(InputError, match=r"^railride.track\(\): \[track\] band_max "
+                       r"= 40 m is the synthesised level's band"):
+        railride.track(profile_file=tmp_path / "line.csv", band_max="40 m")
+    with pytest.warns(railride.RailrideWarning, match=r"^railride.track\(\): "
+                      r"\[track\] band_max = 150 m .*: it is ignored"):
+        railride.track(profile_file=tmp_path / "line.csv", band_max="150 m")
 
 
 def test_a_profile_file_may_be_a_path(tmp_path):
@@ -542,3 +546,27 @@ def test_a_sweep_folder_of_an_earlier_computation_is_not_resumed(tmp_path, capsy
                          "--run", "r", "--quiet")
     assert f"holds this sweep's points as an earlier railride computed them " \
         f"(results revision 1, now {RESULTS_REVISION})" in err
+
+
+@pytest.mark.parametrize(("source", "line", "skipped"), [
+    ('if __name__ == "__main__":\n    go()\n', 2, True),
+    ('if "__main__" == __name__:\n    go()\n', 2, True),
+    ('if __name__ == "__main__" and len(sys.argv) > 0:\n    go()\n', 2, True),
+    ('if __name__ in ("__main__",):\n    go()\n', 2, True),
+    ('if __name__ != "__main__":\n    pass\nelse:\n    go()\n', 4, True),
+    ('if __name__ == "__main__":\n    pass\nelse:\n    go()\n', 4, False),
+    ('if not __name__ == "__main__":\n    go()\n', 2, False),
+    ('if x:\n    if __name__ == "__main__":\n        go()\n', 3, True),
+    ('if __name__ == "__main__":\n    go()\ngo()\n', 3, False),
+    ('if __name__ == "__main__" or debug:\n    go()\n', 2, True),  # not known
+    ('go()\n', 1, False),
+])
+def test_a_sweeps_script_guard_is_read_as_a_worker_reads_it(source, line, skipped):
+    """A spawned worker imports the script as __mp_main__: the branch of an
+    'if' on __name__ it does not take is the guard (an 'and' of the guard,
+    an 'else' of '!=', an 'in' were refused as unguarded)."""
+    import ast
+
+    from railride.scenarios.run.executors import _guarded
+
+    assert _guarded(ast.parse(source), [line]) is skipped

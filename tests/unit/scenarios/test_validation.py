@@ -345,20 +345,40 @@ def test_a_notebooks_second_run_keeps_its_warnings(tmp_path):
     scenario = railride.load_scenario(write(
         tmp_path, BASE, run={"distance": '"1200 m"'},
         track={"profile_file": '"p.csv"'}))
+
     with warnings.catch_warnings():
         warnings.simplefilter("default")  # as a notebook shows warnings
-        warnings.showwarning = lambda *shown: None  # here: recorded, not printed
+        printed = []  # here: shown into a list, not printed
+        warnings.showwarning = lambda message, *rest: printed.append(str(message))
         scenario.validate()
         for name in ("a", "b"):
             scenario.run(results=tmp_path / "res", run=name)
             kept = json.loads((tmp_path / "res" / "h" / name / "warnings.json")
                               .read_text())["warnings"]
             assert len(kept) == 1 and "the profile reaches 1 m at 1.75 m" in kept[0]
-        # the recording leaves no filter of its own behind
-        assert not any(f[2] is railride.RailrideWarning for f in warnings.filters)
+        assert sum("the profile reaches" in p for p in printed) == 3  # each time
         warnings.simplefilter("ignore", railride.RailrideWarning)
         scenario.run(results=tmp_path / "res", run="quiet")  # the caller's choice holds
     assert not (tmp_path / "res" / "h" / "quiet" / "warnings.json").exists()
+
+
+def test_a_recording_forgets_only_railrides_warnings(monkeypatch):
+    """Python's record of warnings shown once per place: railride's entries
+    go, the user's and other libraries' stay (and "once" is not touched)."""
+    import sys
+    import types
+
+    import railride
+    from railride.scenarios.output import files
+
+    module = types.ModuleType("someone_elses")
+    ours = ("the profile reaches 1 m", railride.RailrideWarning, 12)
+    theirs = ("not railride's", UserWarning, 7)
+    module.__warningregistry__ = {"version": 3, ours: True, theirs: True}
+    monkeypatch.setitem(sys.modules, "someone_elses", module)
+    monkeypatch.setitem(sys.modules, "not_a_module", 42)  # tolerated
+    with files.recording_warnings():
+        assert module.__warningregistry__ == {"version": 3, theirs: True}
 
 
 def test_unit_micro_sign_and_greek_mu_alike():

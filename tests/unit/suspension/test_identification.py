@@ -453,10 +453,11 @@ def test_a_loop_that_never_repeats_is_named(per_cycle, cycles):
     growth = 0.03 if cycles > 3 else 0.3
     drifting = replace(record, source="rig.csv",
                        force=record.force * (1 + growth * record.time))
-    with pytest.raises(InputError, match=r"never stabilises: over its \d cycles S "
-                       r"changes by up to [\d.]+ % and D by up to [\d.e-]+ from cycle "
-                       r"to cycle \(D of the cycles [\d., ]+; allowed 1(\.6)? % of S "
-                       r"and 0.01(6)? of D"):
+    with pytest.raises(InputError, match=r"never stabilises: over the \d cycles "
+                       r"after the first, S departs from the median by more than the "
+                       r"tolerance 1 % and the force's noise allow: S by up to "
+                       r"[\d.]+ % \(allowed 1(\.6)? %\), D by up to [\d.e-]+ "
+                       r"\(allowed 0.01(6)?; D of the cycles [\d., ]+\)"):
         measure_record(drifting)
 
 
@@ -470,10 +471,10 @@ def test_a_loop_whose_d_never_repeats_names_d():
                     + 0.005 * 0.3e-3 * rng.standard_normal(record.time.size))
     with pytest.raises(InputError) as error:
         measure_record(noisy)
-    said = re.search(r"S changes by up to ([\d.]+) % and D by up to ([\d.]+) .*"
-                     r"allowed ([\d.]+) % of S and ([\d.]+) of D", str(error.value))
-    s_change, d_change, s_allowed, d_allowed = map(float, said.groups())
-    assert s_change < s_allowed and d_change > d_allowed  # D is what fails
+    said = re.search(r", D departs .* S by up to ([\d.]+) % \(allowed ([\d.]+) %\), "
+                     r"D by up to ([\d.]+) \(allowed ([\d.]+);", str(error.value))
+    s_off, s_allowed, d_off, d_allowed = map(float, said.groups())
+    assert s_off < s_allowed and d_off > d_allowed  # D is what fails
 
 
 @pytest.mark.parametrize("change, message", [
