@@ -552,6 +552,13 @@ class Identification:
     warnings: tuple = ()
     warm_cycles: tuple = ()
 
+    def __repr__(self) -> str:
+        """One line: the method, the fit, each estimate (SI; :meth:`to_pandas`)."""
+        values = ", ".join(f"{e.name} {e.value:.4g} {e.unit}" for e in self.estimates)
+        warned = f"; {len(self.warnings)} warning(s)" if self.warnings else ""
+        return (f"Identification({self.method}, {len(self.tests)} tests, residual "
+                f"scale {self.residual_scale:.3g}: {values}{warned})")
+
     @property
     def initial_states(self) -> tuple:
         """Each test's state at its first sample in the time-domain stage.

@@ -126,6 +126,13 @@ class VehicleResponse:
     floor_positions: tuple = ()
     acceleration_floor: np.ndarray | None = None
 
+    def __repr__(self) -> str:
+        """One line: what the series are (the arrays: :meth:`to_pandas`)."""
+        span = self.time[-1] - self.time[0] if self.time.size else 0.0
+        return (f"VehicleResponse({self.variant}, {self.speed * 3.6:.4g} km/h, "
+                f"{self.time.size} samples over {span:.4g} s, {self.track_model} "
+                "track)")
+
     @classmethod
     def concatenate(cls, parts) -> VehicleResponse:
         """One response from consecutive segments of a run (in order)."""

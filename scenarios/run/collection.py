@@ -81,6 +81,17 @@ class Run:
     loading: object = None
     simulation_time: float = 0.0
 
+    def __repr__(self) -> str:
+        """One line: the run and its headline metrics (a notebook shows it)."""
+        if self.metrics is None:
+            rated = "not rated"
+        else:
+            rated = (f"rms centre {self.metrics.rms['centre']:.4g} m/s^2, N_MVZ centre "
+                     f"{self.metrics.n_mvz['centre']:.3g}, Wz centre "
+                     f"{self.metrics.wz['centre']:.3g}")
+        span = self.response.time[-1] - self.response.time[0]
+        return f"Run({self.label!r}, {span:.4g} s: {rated})"
+
     @property
     def variant(self) -> str:
         """Secondary suspension variant."""
@@ -130,6 +141,12 @@ COMPARED_METRICS = ("rms_centre", "rms_front", "n_mvz_centre", "n_mvz_front",
 
 class RunCollection(tuple):
     """Rated runs (a tuple of :class:`Run`), with tables and overlaid figures."""
+
+    def __repr__(self) -> str:
+        """A line per run (its metrics: :meth:`metrics`), not every series."""
+        return "\n".join([f"RunCollection of {len(self)} run(s) (.metrics(): the "
+                          "table, .to_pandas(): the time series)",
+                          *(f"  {run!r}" for run in self)])
 
     def __getitem__(self, key):
         if isinstance(key, str):

@@ -72,6 +72,11 @@ class ElementStudy:
     amplitudes: np.ndarray
     methods: list
 
+    def __repr__(self) -> str:
+        """One line: what was computed (the numbers: the attributes)."""
+        return (f"ElementStudy({len(self.section5)} Section 5 numbers, "
+                f"{', '.join(self.methods)}; {len(self.loops)} loop(s))")
+
     @property
     def all_match_paper(self) -> bool:
         """Every Section 5 number is reproduced within the paper's rounding."""

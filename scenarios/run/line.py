@@ -156,6 +156,12 @@ class LineSurvey:
     folder: Path | None = None
     files: dict = field(default_factory=dict)
 
+    def __repr__(self) -> str:
+        """One line: the line run (its tables: the attributes, the folder)."""
+        return (f"LineSurvey({len(self.sections)} sections in {len(self.pieces)} "
+                f"piece(s) at {self.speed * 3.6:.4g} km/h, {self.variant}; "
+                f"{len(self.hot_spots)} hot spots; {self.folder})")
+
 
 #: Units of the section table's columns.
 SECTION_UNITS = {"section": "-", "piece": "-", "chainage_start": "m",

@@ -109,6 +109,12 @@ class SweepSummary:
     wall_time: float
     rows: tuple = ()
 
+    def __repr__(self) -> str:
+        """One line: the verdict and the counts (the table: :meth:`to_pandas`)."""
+        return (f"SweepSummary({self.verdict}: {self.total} point(s), {self.computed} "
+                f"computed now, {self.skipped} done before, {self.failed} failed; "
+                f"{self.folder})")
+
     @property
     def passed(self) -> bool:
         """Every point ran and is within the limits (the verdict is PASS)."""

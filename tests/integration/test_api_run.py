@@ -45,6 +45,21 @@ def test_collection_tables(runs):
         assert d["speed_kmh"] == table.loc[d["label"], "speed_kmh"]
 
 
+def test_a_notebook_shows_runs_in_a_line_each(runs):
+    """The default repr printed every field: 6.8 kB a run (the coach, each
+    response array, every metric), so a notebook cell showing four runs
+    filled the screen."""
+    lines = repr(runs).splitlines()
+    assert lines[0].startswith("RunCollection of 4 run(s)") and len(lines) == 5
+    m = runs[0].metrics
+    assert lines[1] == (f"  Run('nonlinear, 100 km/h', {runs[0].response.time[-1]:.4g} "
+                        f"s: rms centre {m.rms['centre']:.4g} m/s^2, N_MVZ centre "
+                        f"{m.n_mvz['centre']:.3g}, Wz centre {m.wz['centre']:.3g})")
+    assert repr(runs[0].response) == (
+        f"VehicleResponse(nonlinear, 100 km/h, {runs[0].response.time.size} samples "
+        f"over {runs[0].response.time[-1]:.4g} s, rigid track)")
+
+
 def test_collection_plot_uses_the_given_axes(runs):
     backend = matplotlib.get_backend()
     for what in ("psd", "acceleration", "hysteresis"):

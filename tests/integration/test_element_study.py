@@ -5,6 +5,7 @@ import json
 
 import pytest
 
+import railride
 from railride.scenarios.cli import main
 
 pytestmark = pytest.mark.exudyn
@@ -53,3 +54,6 @@ def test_an_element_without_friction_is_studied(tmp_path):
     friction = [r for r in rows if float(r["closed-form"]) == 0]
     assert friction and all(float(r["rig"]) == 0 for r in friction)
     assert all(abs(float(r["rig_vs_closed_form_percent"])) < 0.5 for r in rows)
+    study = railride.load_scenario(path).run(results=None)  # in a notebook: a line
+    assert repr(study) == (f"ElementStudy({len(rows)} Section 5 numbers, closed-form, "
+                           f"rig; {len(study.loops)} loop(s))")

@@ -99,6 +99,8 @@ def test_streamed_line_equals_the_run_in_memory(short_line):
 
 def test_sections_hot_spots_and_quality(short_line):
     _, survey = short_line
+    assert repr(survey) == (f"LineSurvey({len(survey.sections)} sections in 1 piece(s) "
+                            f"at 160 km/h, nonlinear; 3 hot spots; {survey.folder})")
     rows = survey.sections
     assert [r["section"] for r in rows] == list(range(len(rows)))
     # the first section from where the rating starts: the carbody centre at

@@ -570,3 +570,13 @@ def test_a_sweeps_script_guard_is_read_as_a_worker_reads_it(source, line, skippe
     from railride.scenarios.run.executors import _guarded
 
     assert _guarded(ast.parse(source), [line]) is skipped
+
+
+def test_a_sweep_summary_shows_in_one_line():
+    """Its default repr held every row of the table (a test zone: 100)."""
+    from railride.scenarios.run.sweep import SweepSummary
+
+    summary = SweepSummary(Path("res/h/sweep-1"), 100, 60, 40, 2, "INCOMPLETE", 9.5,
+                           rows=tuple({"n_mvz_centre": 0.5} for _ in range(98)))
+    assert repr(summary) == ("SweepSummary(INCOMPLETE: 100 point(s), 60 computed now, "
+                             "40 done before, 2 failed; res/h/sweep-1)")

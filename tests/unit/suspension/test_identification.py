@@ -98,6 +98,11 @@ def test_recovery_from_noisy_records():
     assert result.residual_scale == pytest.approx(1.0, abs=0.1)
     # synthesised from the virgin state: every record is seen to start at rest
     assert result.initial_states == ("rest",) * len(GRID)
+    # a notebook shows it in one line, not every record's samples
+    assert repr(result) == (
+        f"Identification(time-domain, {len(GRID)} tests, residual scale "
+        f"{result.residual_scale:.3g}: " + ", ".join(
+            f"{e.name} {e.value:.4g} {e.unit}" for e in result.estimates) + ")")
 
 
 def cycling(records, dropped):
