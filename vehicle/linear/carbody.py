@@ -264,16 +264,21 @@ class Carbody:
 
         "bending" is the first symmetric bending (as railride has always
         named it); any other mode is its kind, numbered when a kind comes
-        again ("symmetric bending 2").
+        again ("symmetric bending 2"). Each name is given once: a mode of
+        kind "bending" beside the first symmetric bending takes "bending"
+        if it comes first, else "bending 2" (two were named "bending", and
+        the second was dropped from the time series).
         """
         names, seen = [], {}
         for mode in self.modes:
-            seen[mode.kind] = seen.get(mode.kind, 0) + 1
-            if mode.kind == "symmetric bending" and seen[mode.kind] == 1:
-                names.append("bending")
-            else:
-                names.append(mode.kind + (f" {seen[mode.kind]}"
-                                          if seen[mode.kind] > 1 else ""))
+            n = seen[mode.kind] = seen.get(mode.kind, 0) + 1
+            first = "bending" if mode.kind == "symmetric bending" and n == 1 else None
+            name = first if first not in (None, *names) else \
+                mode.kind + (f" {n}" if n > 1 else "")
+            while name in names:  # a kind "bending" beside a symmetric one
+                n += 1
+                name = f"{mode.kind} {n}"
+            names.append(name)
         return tuple(names)
 
 

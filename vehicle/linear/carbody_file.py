@@ -43,11 +43,12 @@ import csv
 import io
 import math
 import re
+import warnings
 from pathlib import Path
 
 import numpy as np
 
-from ...errors import InputError, InputTypeError, UnitError
+from ...errors import InputError, InputTypeError, RailrideWarning, UnitError
 from ...inputfile import check_input_file, write_new_file
 from ...units import dimension_of, parse_quantity
 from .carbody import MODE_KINDS, Carbody, CarbodyMode
@@ -76,6 +77,9 @@ _HEADER = re.compile(r"^\s*([^\[\],]+?)\s*(?:\[([^\]]*)\])?\s*$")
 _RIGID = re.compile(r"^#\s*(mass|pitch_inertia|static_moment)\s*\[([^\]]*)\]\s*=\s*"
                     r"(\S+)\s*$")
 _RIGID_UNITS = {"mass": "kg", "pitch_inertia": "kg*m^2", "static_moment": "kg*m"}
+#: A comment line that means to give one of them (read as a comment, a
+#: static moment "= 6000   # 5 t of equipment" was 0 without a word).
+_RIGID_MEANT = re.compile(r"^#\s*(mass|pitch[ _]inertia|static[ _]moment)\b", re.I)
 
 
 def _unit_scale(unit: str, si: str, where: str) -> float:
@@ -145,6 +149,13 @@ def parse_carbody_modes(text: str, name: str = "<text>") -> dict:
                                      "gave it first); allowed: once")
                 scale = _unit_scale(unit, _RIGID_UNITS[key], where)
                 rigid[key] = (_number(value, where) * scale, number)
+            elif _RIGID_MEANT.match(line.strip()):
+                key = _RIGID_MEANT.match(line.strip()).group(1).lower()
+                key = key.replace(" ", "_")
+                raise InputError(
+                    f"{name}, line {number}: {line.strip()!r} cannot be read as the "
+                    f"{key}; allowed: '# {key} [{_RIGID_UNITS[key]}] = <number>' (a "
+                    "number, its unit in brackets before '=', nothing after it)")
             continue
         rows.append((number, next(csv.reader([line]))))
     for key in ("mass", "pitch_inertia"):
@@ -309,6 +320,10 @@ def check_carbody_data(data: dict) -> None:
         raise InputError(f"{source}: {len(data['modes'])} mode(s) and "
                          f"{len(data['shapes'])} shape(s); allowed: one shape per "
                          "mode, at least one mode")
+    if len(data["modes"]) > MAX_FLEXIBLE_MODES:
+        raise InputError(f"{source}: {len(data['modes'])} flexible modes; allowed: at "
+                         f"most {MAX_FLEXIBLE_MODES} (the ride is weighted up to 80 "
+                         "Hz: leave out the modes above it)")
     previous = 0.0
     for k, (mode, shape) in enumerate(zip(data["modes"], data["shapes"],
                                           strict=True), start=1):
@@ -335,6 +350,7 @@ def check_carbody_data(data: dict) -> None:
             raise InputError(f"{source}: mode {k} shape has {values.size} value(s), "
                              f"not all finite or all zero; allowed: "
                              f"{len(positions)} finite values, one per point")
+        _check_flexible(source, k, f, m, values, np.asarray(positions), mass)
         previous = f
     shapes = np.array(data["shapes"], dtype=float)
     frequencies = [float(m["frequency"]) for m in data["modes"]]
@@ -345,6 +361,50 @@ def check_carbody_data(data: dict) -> None:
                 (np.allclose(a, b, atol=1e-9) or np.allclose(a, -b, atol=1e-9)):
             raise InputError(f"{source}: modes {i + 1} and {i + 2} are one mode "
                              "given twice; allowed: each mode once")
+
+
+#: Most flexible modes of a carbody (as of the beam's ``carbody_bending_modes``).
+MAX_FLEXIBLE_MODES = 20
+
+#: The modal mass of a mode of the whole carbody, as a share of its mass times
+#: the largest squared shape value at the points: 0.25 for a free-free uniform
+#: beam's first bending, 0.20-0.26 in every consistent file reviewed; outside
+#: these bounds the modal masses do not belong to the shapes as tabulated.
+MODAL_MASS_SHARE = (0.01, 2.0)
+
+
+def _check_flexible(source: str, k: int, frequency: float, modal_mass: float,
+                    shape: np.ndarray, positions: np.ndarray, mass: float) -> None:
+    """Refuse a rigid motion as mode ``k``; warn of an implausible modal mass.
+
+    A rigid motion (a shape a + b x at the points, within 0.1 %: a mode of
+    the carbody on its springs, say) is no flexible mode: accepted at 0.6
+    Hz it doubled the rms at the centre. A modal mass that is not that of
+    the shapes as tabulated (NASTRAN's NORM=MAX shapes written with 1 kg, a
+    t-mm model read as kg-m) gave N_MVZ 6.5 for 0.58 (measured); the share
+    :data:`MODAL_MASS_SHARE` tells it.
+    """
+    if len(set(np.round(positions, 3))) >= 3:
+        rigid = np.column_stack([np.ones(positions.size), positions])
+        fit = np.linalg.lstsq(rigid, shape, rcond=None)[0]
+        if np.linalg.norm(shape - rigid @ fit) <= 1e-3 * np.linalg.norm(shape):
+            raise InputError(
+                f"{source}: mode {k} ({frequency:g} Hz) is a rigid motion: its shape "
+                "at the points is a + b x (bounce and pitch, within 0.1 %); allowed: "
+                "the free carbody's flexible modes (its mass and pitch inertia "
+                "hold the rigid motion; a mode of the carbody on its suspension is "
+                "not one of them)")
+    share = modal_mass / (mass * float(np.max(shape**2)))
+    low, high = MODAL_MASS_SHARE
+    if not low <= share <= high:
+        warnings.warn(RailrideWarning(
+            f"{source}: mode {k} ({frequency:g} Hz) has a modal mass of {share:.2g} "
+            "times the carbody's mass times its largest squared shape value at the "
+            f"points; a mode of the whole carbody gives {low:g}-{high:g} (0.25 for a "
+            "uniform beam's first bending): check that each modal mass is that of "
+            "its shape as tabulated (1 kg for mass-normalised shapes, the "
+            "generalised mass for shapes scaled to a maximum of 1) and the mass "
+            "unit"), stacklevel=4)
 
 
 class _TabulatedShapes:
@@ -627,5 +687,12 @@ def modes_from_nastran_punch(path, grids: dict, mass: float, pitch_inertia: floa
         data["shapes"].append(shape.tolist())
     if not data["modes"]:
         raise InputError(f"{path}: no mode above rigid_below={rigid_below:g} Hz")
+    if kinds is not None and len(kinds) != len(data["modes"]):
+        # one more kind than modes: its labels would be one mode out (the
+        # rigid modes counted in), and the bending metrics would follow them
+        raise InputError(f"{len(kinds)} mode kind(s) given for the "
+                         f"{len(data['modes'])} flexible mode(s) in {path} (above "
+                         f"rigid_below={rigid_below:g} Hz); allowed: one kind per "
+                         "flexible mode, lowest first")
     check_carbody_data(data)
     return data

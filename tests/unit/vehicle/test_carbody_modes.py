@@ -15,11 +15,13 @@ import numpy as np
 import pytest
 from scipy.linalg import eigh
 
-from railride.errors import InputError
+from railride.errors import InputError, RailrideWarning
 from railride.vehicle.linear.carbody import carbody_matrices, floor_label
 from railride.vehicle.linear.carbody_file import (
     carbody_data,
+    carbody_from_data,
     carbody_modes_text,
+    check_carbody_data,
     modes_from_nastran_punch,
     parse_carbody_modes,
     read_carbody_modes,
@@ -370,6 +372,17 @@ def _text():
     (lambda t: [t[0]] + t[2:],
      r"modes.csv: no '# mass \[...\] = value' line"),
     (lambda t: ["# a table"] + t[1:], r"modes.csv, line 1: expected"),
+    # read as comments, these gave a static moment of 0 without a word
+    (lambda t: t[:3] + ["# static_moment [kg*m] = 6000   # 5 t of equipment"] + t[3:],
+     r"modes.csv, line 4: '# static_moment \[kg\*m\] = 6000   # 5 t of equipment' "
+     r"cannot be read as the static_moment; allowed: '# static_moment \[kg\*m\] = "
+     r"<number>'"),
+    (lambda t: t[:3] + ["# static moment = 6000"] + t[3:],
+     r"line 4: '# static moment = 6000' cannot be read as the static_moment"),
+    # a rigid motion (bounce) as a flexible mode doubled the rms at the centre
+    (lambda t: t[:5] + [",".join(t[5].split(",")[:5] + ["1.0", "1.0", "1.0"])],
+     r"modes.csv: mode 1 \(8 Hz\) is a rigid motion: its shape at the points is "
+     r"a \+ b x"),
 ])
 def test_bad_files_name_the_line_and_column(tmp_path, edit, message):
     path = tmp_path / "modes.csv"
@@ -377,6 +390,41 @@ def test_bad_files_name_the_line_and_column(tmp_path, edit, message):
     with pytest.raises(InputError, match=message) as error:
         read_carbody_modes(path)
     assert "\n" not in str(error.value)
+
+
+def test_modal_masses_not_of_the_shapes_are_warned_of(tmp_path):
+    """Shapes scaled to a maximum of 1 written with 1 kg (NASTRAN's NORM=MAX
+    read as mass-normalised): N_MVZ 6.5 for 0.58, without a word."""
+    path = tmp_path / "modes.csv"
+    text = _text()
+    path.write_text("\n".join(text[:5] + [text[5].replace(",32000.0,", ",1.0,")])
+                    + "\n")
+    with pytest.warns(RailrideWarning, match=r"modes.csv: mode 1 \(8 Hz\) has a "
+                      r"modal mass of 2.\de-05 times the carbody's mass times its "
+                      r"largest squared shape value at the points; a mode of the "
+                      r"whole carbody gives 0.01-2"):
+        read_carbody_modes(path)
+    path.write_text("\n".join(text) + "\n")
+    read_carbody_modes(path)  # the beam's own: 0.25, no warning
+
+
+def test_more_modes_than_a_carbody_holds_and_names_given_once():
+    data = parse_carbody_modes("\n".join(_text()), "modes.csv")
+    many = {**data, "modes": [dict(data["modes"][0], frequency=8.0 + k)
+                              for k in range(21)], "shapes": data["shapes"] * 21}
+    with pytest.raises(InputError, match=r"modes.csv: 21 flexible modes; allowed: "
+                       r"at most 20"):
+        check_carbody_data(many)
+    # a kind "bending" first, then the symmetric bending: both were "bending",
+    # and the second was left out of the time series
+    shapes = [data["shapes"][0], [2 * v for v in data["shapes"][0][:2]] + [-1.0]]
+    two = {**data, "modes": [dict(data["modes"][0], kind="bending"),
+                             dict(data["modes"][0], frequency=20.0)],
+           "shapes": shapes}
+    assert carbody_from_data(two).mode_names() == ("bending", "symmetric bending")
+    two["modes"].reverse()
+    two["modes"][0]["frequency"], two["modes"][1]["frequency"] = 8.0, 20.0
+    assert carbody_from_data(two).mode_names() == ("bending", "bending 2")
 
 
 def test_points_that_miss_the_attachments_are_refused(tmp_path):
@@ -424,6 +472,10 @@ def test_nastran_punch_converts_to_the_same_modes(tmp_path, capsys):
                                          data["pitch_inertia"], 0.02,
                                          kinds=["bending"] * N_MODES)
     assert len(converted["modes"]) == N_MODES  # the rigid modes left out
+    with pytest.raises(InputError, match=rf"{N_MODES + 1} mode kind\(s\) given for "
+                       rf"the {N_MODES} flexible mode\(s\)"):  # rigid ones counted
+        modes_from_nastran_punch(path, grids, data["mass"], data["pitch_inertia"],
+                                 0.02, kinds=["bending"] * (N_MODES + 1))
     for got, want in zip(converted["modes"], data["modes"], strict=True):
         assert got["frequency"] == pytest.approx(want["frequency"], rel=1e-6)
     np.testing.assert_allclose(converted["shapes"], data["shapes"], rtol=1e-6,
