@@ -94,6 +94,11 @@ class _Float:
 FLOAT = _Float()
 
 
+#: Largest static compression of a wheel-rail contact [m]: a steel wheel on a
+#: rail compresses by tens of micrometres (61 um for the reference coach).
+MAX_STATIC_COMPRESSION = 1e-3
+
+
 @dataclass(frozen=True)
 class HertzContact:
     """The Hertzian contact of one wheelset at its static load.
@@ -115,6 +120,17 @@ class HertzContact:
             if not (math.isfinite(value) and value > 0):
                 raise InputError(f"contact {name}={value!r} {unit} is invalid; "
                                  "allowed: > 0")
+        if self.static_compression > MAX_STATIC_COMPRESSION:
+            # 1 N/m^1.5 gave 2283 m of compression, every acceleration 0 and PASS
+            least = self.static_load / MAX_STATIC_COMPRESSION ** 1.5
+            raise InputError(
+                f"contact constant {self.constant:g} N/m^1.5 compresses the wheelset's "
+                f"contact by {self.static_compression * 1e3:.3g} mm under its static "
+                f"load {self.static_load:.6g} N; a wheel on a rail compresses by tens "
+                "of micrometres (61 um for the reference coach, Jenkins et al.); "
+                f"allowed: a constant of at least {least:.3g} N/m^1.5 (below "
+                f"{MAX_STATIC_COMPRESSION * 1e3:g} mm), or contact_constant = 0 for "
+                "Jenkins' constant from the wheel radius")
 
     @property
     def static_compression(self) -> float:

@@ -170,6 +170,10 @@ def wheel_defects(values: Mapping, coach: CoachParameters) -> tuple:
     """
     vehicle = values["vehicle"]
     if not vehicle.get("flat_length"):
+        if vehicle.get("flat_depth"):  # was ignored without a word
+            raise InputError(f"[vehicle] flat_depth = {vehicle['flat_depth']:g} m "
+                             "without a flat_length; allowed: flat_length > 0 beside "
+                             "it (the flat's length along the tread)")
         return ()
     if values["track"]["model"] == "rigid":
         raise InputError("[vehicle] flat_length: a wheel flat needs wheelsets on a "

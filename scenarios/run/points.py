@@ -180,6 +180,10 @@ def check_point(values: Mapping, point: RunPoint, base_dir=None,
                           "[element] z_2")
     check_flats(wheel_defects(values, coach), coach, values["run"]["distance"],
                 values["track"]["model"], "[track] model", "[vehicle] flat_position")
+    if values["track"]["model"] != "rigid":  # the contacts at their static loads
+        from ...vehicle.linear.equations import vehicle_equations
+
+        vehicle_equations(coach, track=track_model(values["track"]))
     check_floor_positions(coach, values["run"]["floor_positions"],
                           "[run] floor_positions position")
     limits = values["limits"]

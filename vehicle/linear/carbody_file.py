@@ -12,10 +12,10 @@ eigenvectors (:func:`modes_from_nastran_punch`)::
     # pitch_inertia [kg*m^2] = 1970000
     mode,kind,frequency [Hz],damping_ratio [-],modal_mass [kg],front [m/m],...
     position [m],,,,,9.5,...
-    1,symmetric bending,8.0,0.02,32000,-1.207,...
+    1,symmetric bending,8.0,0.02,32000,0.711,...
 
-(one column per point: here front, rear and centre, the last row ending
-``-1.207,-1.207,1.216``)
+(one column per point: here front, rear and centre at 9.5, -9.5 and 0 m,
+the last row ending ``0.711,0.711,-1.216``: the reference coach's beam)
 
 - the ``# mass`` and ``# pitch_inertia`` lines give the rigid carbody (its
   mass, and its pitch inertia about the carbody centre, x = 0); an optional

@@ -146,6 +146,15 @@ class WheelFlat:
             raise InputError(f"wheel flat depth={self.depth!r} m is invalid; allowed: "
                              f">= 0 m and below R = {self.wheel_radius:.3f} m "
                              "(0: l^2 / (8 R))")
+        # no flat of its length is deeper than the straight chord (100 mm on a
+        # 50 mm flat ran: 280 wheel lifts, Q_max 377 kN)
+        chord = self.wheel_radius - math.sqrt(self.wheel_radius**2 - self.length**2 / 4)
+        if self.depth > chord:
+            raise InputError(f"wheel flat depth={self.depth!r} m is deeper than a flat "
+                             f"{self.length:g} m long can be: the straight chord of "
+                             f"that length is {chord * 1e3:.4g} mm deep on a wheel of "
+                             f"R = {self.wheel_radius:.3f} m; allowed: a depth up to "
+                             "it (0: l^2 / (8 R), a fresh flat)")
         if self.wheelset not in (1, 2, 3, 4):
             raise InputError(f"wheel flat wheelset={self.wheelset!r} is invalid; "
                              "allowed: 1 (leading) to 4")

@@ -138,6 +138,16 @@ LOADING = {
      "(a chord of the wheel)"),
     ({"vehicle": {"flat_length": '"40 mm"', "flat_depth": '"0.5 m"'}},
      "[vehicle] flat_depth=0.5 m is invalid; allowed: >= 0 m and below R = 0.460 m"),
+    # deeper than the chord: ran with 280 wheel lifts and Q_max 377 kN, all passed
+    ({"vehicle": {"flat_length": '"50 mm"', "flat_depth": '"0.1 m"'}},
+     "[vehicle] flat_depth=0.1 m is deeper than a flat 0.05 m long can be: the "
+     "straight chord of that length is 0.6799 mm deep on a wheel of R = 0.460 m"),
+    ({"vehicle": {"flat_depth": '"1 mm"'}},  # was ignored without a word
+     "[vehicle] flat_depth = 0.001 m without a flat_length; allowed: flat_length > 0"),
+    # 1 N/m^1.5: 2283 m of static compression, every acceleration 0, PASS
+    ({"vehicle": {"contact_constant": '"1 N/m^1.5"'}},
+     "contact constant 1 N/m^1.5 compresses the wheelset's contact by 2.28e+06 mm "
+     "under its static load"),
     ({"vehicle": {"flat_length": '"40 mm"', "flat_position": '"600 m"'}},
      "[vehicle] flat_position = 600 m is never met: wheelset 1 runs to 150 m"),
     # wheelset 3 runs 19 m behind the leading one (10.78 + 8.22 m)
