@@ -191,6 +191,7 @@ def check_point(values: Mapping, point: RunPoint, base_dir=None,
                          ("p2_cutoff", Allowed("Hz")),
                          ("bump_stop_clearance", Allowed("m", minimum_allowed=True))):
         checked_value(key, limits[key], allowed, "[limits]")
+    _check_impact_steps(values, coach)
     if values["track"]["model"] != "rigid" and isolated_defect(values["track"]) \
             and limits["p2_cutoff"] >= 0.5 / values["run"]["output_step"]:
         raise InputError(f"[limits] p2_cutoff={limits['p2_cutoff']:g} Hz is above "
@@ -206,6 +207,35 @@ def check_point(values: Mapping, point: RunPoint, base_dir=None,
     check_resources(estimate_run(plan.duration, plan.time_step, plan.output_step,
                                  writes_series, samples, helper), max_memory,
                     results)
+
+
+#: Longest step and output step that resolve an impact on a flexible track
+#: [s]: the P1 force of a dipped joint rings at 435 Hz (2.3 ms a period).
+IMPACT_STEP = 0.25e-3
+
+
+def _check_impact_steps(values: Mapping, coach) -> None:
+    """Warn where an isolated defect or a wheel flat is run at coarse steps.
+
+    P1, P2 and Q_max come from the output samples, thinned from the steps
+    without a filter. Measured at a 5 mrad dipped joint, 160 km/h: a 5 ms
+    step gave P1 96 kN against 200 kN at 0.25 ms; 0.25 ms written every
+    5 ms gave P1 149 kN and P2 146 kN against 97 kN. A 40 mm flat at the
+    default 2 ms / 4 ms gave Q_max 609 kN against 442 kN.
+    """
+    track, run = values["track"], values["run"]
+    impact = isolated_defect(track) is not None or bool(wheel_defects(values, coach))
+    steps = {"time_step": run["time_step"], "output_step": run["output_step"]}
+    coarse = {k: v for k, v in steps.items() if v > IMPACT_STEP * (1 + 1e-9)}
+    if track["model"] != "rigid" and impact and coarse:
+        said = ", ".join(f"{k} = {v * 1e3:g} ms" for k, v in coarse.items())
+        warnings.warn(RailrideWarning(
+            f"[run] {said}: an impact on a flexible track rings at hundreds of Hz "
+            "and its P1, P2 and Q_max come from the output samples: coarser steps "
+            "miss or alias them (a dipped joint's P1 was 96 kN at a 5 ms step "
+            "against 200 kN at 0.25 ms, P2 146 kN against 97 kN written every "
+            f"5 ms); allowed without this warning: both at most {IMPACT_STEP * 1e3:g}"
+            " ms"), stacklevel=4)
 
 
 def _check_ramp(values: Mapping, point: RunPoint, coach) -> None:

@@ -187,6 +187,19 @@ def test_bad_wheel_and_track_values_are_one_line(tmp_path, capsys, sections,
     assert not (tmp_path / "results").exists()
 
 
+def test_an_impact_at_coarse_steps_is_warned_of(tmp_path, capsys):
+    """A dipped joint at 0.25 ms written every 5 ms gave P2 146 kN for 97 kN
+    (measured, 160 km/h): the forces come from the thinned output."""
+    path = write(tmp_path, LOADING, limits={"p2_cutoff": '"90 Hz"'},
+                 run={"output_step": '"1 ms"', "time_step": '"1 ms"'})
+    assert main(["validate", str(path)]) == 0
+    err = capsys.readouterr().err
+    assert "[run] time_step = 1 ms, output_step = 1 ms: an impact on a flexible " \
+        "track rings at hundreds of Hz" in err
+    assert main(["validate", str(write(tmp_path, LOADING))]) == 0  # 0.25 ms
+    assert "impact" not in capsys.readouterr().err
+
+
 def test_a_wheel_flat_on_the_rigid_track_is_refused(tmp_path, capsys):
     path = write(tmp_path, BASE, vehicle={"flat_length": '"40 mm"'})
     assert "[vehicle] flat_length: a wheel flat needs wheelsets on a contact" in \
