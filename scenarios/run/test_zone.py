@@ -18,11 +18,12 @@ estimate is held against its limit.
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Mapping
 
 import numpy as np
 
-from ...errors import InputError
+from ...errors import InputError, RailrideWarning
 from ...vehicle.ride.statistical_evaluation import (
     MIN_SECTIONS,
     one_dimensional_estimate,
@@ -64,6 +65,11 @@ def quantity_value(row: dict, field: str) -> float:
     return row[field]
 
 
+#: Least spread of a zone's qualities, (max - min) / max, warned below: the
+#: slope of the regression needs the sections to differ in quality.
+MIN_QUALITY_SPREAD = 0.1
+
+
 def check_zone(scenario: Scenario) -> None:
     """The test zone's own checks (its grid points are checked as a sweep's).
 
@@ -85,6 +91,15 @@ def check_zone(scenario: Scenario) -> None:
         raise InputError(f"[zone] quality_min={zone['quality_min']:g} m and "
                          f"quality_max={zone['quality_max']:g} m; allowed: 0 < "
                          "min < max")
+    spread = (zone["quality_max"] - zone["quality_min"]) / zone["quality_max"]
+    if spread < MIN_QUALITY_SPREAD:  # 1.4 to 1.4000001 mm: a slope of 7e7
+        warnings.warn(RailrideWarning(
+            f"[zone] quality_min={zone['quality_min'] * 1e3:g} mm to quality_max="
+            f"{zone['quality_max'] * 1e3:g} mm spans {100 * spread:.2g} % of the "
+            "largest: the regression's slope against quality is then set by the "
+            "runs' scatter, not by the track (the estimate at the reference "
+            "stands); allowed without this warning: a range of at least "
+            f"{100 * MIN_QUALITY_SPREAD:g} % of quality_max"), stacklevel=2)
     reference = zone["reference_quality"]
     if not reference > 0:
         raise InputError(f"[zone] reference_quality={reference * 1e3:g} mm; allowed: "

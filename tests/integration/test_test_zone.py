@@ -120,6 +120,20 @@ def test_bad_zones_are_one_line(tmp_path, capsys, extra, changes, message):
     assert message in capsys.readouterr().err
 
 
+def test_a_zone_of_nearly_one_quality_is_warned_of(tmp_path, capsys):
+    """1.4 to 1.4000001 mm passed the check of identical qualities and
+    reported a slope of 7e7 (m/s^2)/m against quality without a word."""
+    path = zone_file(tmp_path, **{'quality_min = "0.6 mm"': 'quality_min = "1.9 mm"',
+                                  'reference_quality = "1.2 mm"':
+                                  'reference_quality = "1.95 mm"'})
+    assert main(["validate", str(path)]) == 0
+    assert "[zone] quality_min=1.9 mm to quality_max=2 mm spans 5 % of the " \
+        "largest: the regression's slope against quality is then set by the " \
+        "runs' scatter" in capsys.readouterr().err
+    assert main(["validate", str(zone_file(tmp_path))]) == 0  # 0.6 to 2 mm
+    assert "spans" not in capsys.readouterr().err
+
+
 def test_an_extrapolated_reference_is_flagged(tmp_path):
     path = zone_file(tmp_path, "extrapolate = true",
                      **{'reference_quality = "1.2 mm"': 'reference_quality = "2.5 mm"'})

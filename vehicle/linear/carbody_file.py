@@ -207,9 +207,11 @@ def parse_carbody_modes(text: str, name: str = "<text>") -> dict:
 
     def cells(row, number, what):
         if len(row) != len(columns):
+            comma = " (a decimal comma? '.' is the decimal point)" \
+                if len(row) > len(columns) else ""
             raise InputError(f"{name}, line {number}: {len(row)} values; allowed: "
                              f"{len(columns)}, one per column of the header "
-                             f"({what})")
+                             f"({what}){comma}")
         return row
 
     position_row = cells(position_row, position_line, "the position row")
@@ -276,7 +278,9 @@ def _number(cell: str, where: str) -> float:
     try:
         value = float(cell)
     except ValueError:
-        raise InputError(f"{where}: {cell.strip()!r} is not a number") from None
+        hint = "; allowed: a number with '.' as the decimal point, cells separated " \
+            "by ','" if ("," in cell or ";" in cell) else "; allowed: a number"
+        raise InputError(f"{where}: {cell.strip()!r} is not a number{hint}") from None
     if not math.isfinite(value):
         raise InputError(f"{where}: {cell.strip()!r} is not finite; allowed: a "
                          "finite number")

@@ -368,7 +368,8 @@ def _text():
     (lambda t: t[:5] + [t[5].replace("symmetric bending", "wobble")],
      r"modes.csv, line 6, column 2 \(kind\): 'wobble'; allowed: symmetric bending"),
     (lambda t: t[:5] + [t[5] + ",1.0"],
-     r"modes.csv, line 6: 9 values; allowed: 8"),
+     r"modes.csv, line 6: 9 values; allowed: 8, one per column of the header \(a "
+     r"mode row\) \(a decimal comma\? '.' is the decimal point\)"),
     (lambda t: [t[0]] + t[2:],
      r"modes.csv: no '# mass \[...\] = value' line"),
     (lambda t: ["# a table"] + t[1:], r"modes.csv, line 1: expected"),
