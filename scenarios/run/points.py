@@ -192,6 +192,7 @@ def check_point(values: Mapping, point: RunPoint, base_dir=None,
                          ("bump_stop_clearance", Allowed("m", minimum_allowed=True))):
         checked_value(key, limits[key], allowed, "[limits]")
     _check_impact_steps(values, coach)
+    _check_mode_steps(values["run"]["time_step"], coach)
     if values["track"]["model"] != "rigid" and isolated_defect(values["track"]) \
             and limits["p2_cutoff"] >= 0.5 / values["run"]["output_step"]:
         raise InputError(f"[limits] p2_cutoff={limits['p2_cutoff']:g} Hz is above "
@@ -236,6 +237,32 @@ def _check_impact_steps(values: Mapping, coach) -> None:
             "against 200 kN at 0.25 ms, P2 146 kN against 97 kN written every "
             f"5 ms); allowed without this warning: both at most {IMPACT_STEP * 1e3:g}"
             " ms"), stacklevel=4)
+
+
+#: Fewest time steps per period of a carbody mode unwarned: below, the
+#: integrator cannot follow it (a mode in kHz typed for Hz ran, and its
+#: report read "bending nan Hz"; modes to 84 Hz moved N_MVZ 1.7 % between
+#: 4 and 1 ms).
+MODE_STEPS = 4
+
+
+def _check_mode_steps(time_step: float, coach) -> None:
+    """Warn of carbody modes too fast for the time step."""
+    from ...vehicle.linear.carbody import carbody_of
+
+    carbody = carbody_of(coach)
+    fast = [(name, mode.frequency) for name, mode in
+            zip(carbody.mode_names(), carbody.modes, strict=True)
+            if mode.frequency * time_step * MODE_STEPS > 1.0]
+    if fast:
+        listed = ", ".join(f"{name} at {f:g} Hz" for name, f in fast[:3]) + \
+            (f" and {len(fast) - 3} more" if len(fast) > 3 else "")
+        warnings.warn(RailrideWarning(
+            f"[run] time_step = {time_step * 1e3:g} ms takes fewer than "
+            f"{MODE_STEPS} steps a period of the carbody's {listed}: the solver "
+            "cannot follow them (check the modes' frequency unit); allowed without "
+            f"this warning: a time_step up to {1e3 / (MODE_STEPS * fast[0][1]):.3g} "
+            "ms, or those modes left out"), stacklevel=4)
 
 
 def _check_ramp(values: Mapping, point: RunPoint, coach) -> None:

@@ -187,6 +187,19 @@ def test_bad_wheel_and_track_values_are_one_line(tmp_path, capsys, sections,
     assert not (tmp_path / "results").exists()
 
 
+def test_a_carbody_mode_too_fast_for_the_step_is_warned_of(tmp_path, capsys):
+    """A mode in kHz typed for Hz ran without a word (its report read
+    "bending nan Hz")."""
+    path = write(tmp_path, BASE, vehicle={"carbody_bending_frequency": '"200 Hz"'})
+    assert main(["validate", str(path)]) == 0  # BASE: 4 ms
+    assert "[run] time_step = 4 ms takes fewer than 4 steps a period of the " \
+        "carbody's bending at 200 Hz: the solver cannot follow them (check the " \
+        "modes' frequency unit); allowed without this warning: a time_step up to " \
+        "1.25 ms" in capsys.readouterr().err
+    assert main(["validate", str(write(tmp_path, BASE))]) == 0  # 8 Hz
+    assert "cannot follow" not in capsys.readouterr().err
+
+
 def test_an_impact_at_coarse_steps_is_warned_of(tmp_path, capsys):
     """A dipped joint at 0.25 ms written every 5 ms gave P2 146 kN for 97 kN
     (measured, 160 km/h): the forces come from the thinned output."""
