@@ -56,9 +56,10 @@ MODES_FILE = Path(__file__).parents[2] / "scenarios" / "data" / \
     ids=["beam", "modes-file"])
 def test_the_helper_writes_what_one_process_writes(small_scenario, tmp_path, extra):
     path = small_scenario(distance="600 m")
-    if extra:  # the [run] table stays last: its keys follow
+    if extra:  # the [run] table stays last: its keys follow; 2 ms follows the
+        # file's 70 Hz mode (4 ms is warned of: under 4 steps a period)
         text = path.read_text().replace("[run]\n", extra)
-        path.write_text(text)
+        path.write_text(text.replace('time_step = "4 ms"', 'time_step = "2 ms"'))
     for run, options in (("helper", ()), ("one", ("--in-process",))):
         done = subprocess.run(_command(path, tmp_path / "res", "--run", run,
                                        "--quiet", *options), capture_output=True,
