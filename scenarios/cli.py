@@ -218,6 +218,7 @@ def _cmd_modes(args) -> int:
     from .config.build import coach_parameters, secondary_variants
     from .config.loader import load_scenario
 
+    track = "rigid"
     if args.file:
         scenario = load_scenario(args.file)
         if "vehicle" not in scenario.values:
@@ -226,8 +227,13 @@ def _cmd_modes(args) -> int:
                 "railride modes needs a coach scenario")
         params = coach_parameters(scenario.values)
         secondaries = secondary_variants(scenario.section("secondary"))
+        track = scenario.values.get("track", {}).get("model", "rigid")
     else:
         params, secondaries = REFERENCE_COACH, [SecondarySuspension()]
+    # the modes are the coach's on a rigid track (massless wheelsets)
+    rigid_only = (f"on a rigid track: the scenario's [track] model = {track!r} "
+                  "adds the wheelsets' and the track's modes, which these leave "
+                  "out") if track != "rigid" else ""
     report = []
     for secondary in secondaries:
         modes = coach_modes(params, secondary, args.method)
@@ -265,6 +271,8 @@ def _cmd_modes(args) -> int:
             data.update(report[0])
         else:
             data["variants"] = report
+        if rigid_only:
+            data["track"] = rigid_only
         print(json.dumps(data, indent=2))
         return 0
     print(f"carbody: {free['source']}; {free['mass']:g} kg, pitch inertia "
@@ -275,6 +283,8 @@ def _cmd_modes(args) -> int:
     for entry, secondary in zip(report, secondaries, strict=True):
         print(f"coach modes ({args.method}), secondary: "
               f"{secondary.describe(params)}")
+        if rigid_only:
+            print(f"  {rigid_only}")
         if secondary.variant == "nonlinear":
             print(f"  linearised: {entry['linearisation']}")
         print(f"  {'mode':<34} {'kind':<22} {'f [Hz]':>7} {'f_d [Hz]':>8} "

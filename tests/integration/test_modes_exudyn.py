@@ -74,3 +74,20 @@ def test_modes_cli_json(capsys):
         assert printed["frequency"] == pytest.approx(mode.frequency, rel=1e-10)
         assert printed["damping_ratio"] == pytest.approx(mode.damping_ratio,
                                                          rel=1e-10)
+
+
+def test_modes_of_a_flexible_track_scenario_say_the_track_is_not_in_them(capsys):
+    """railride modes dipped_joint listed the rigid-track coach's 7 modes
+    without a word of the lumped track's (55.8 Hz, 435 Hz) it leaves out."""
+    import json
+
+    from railride.scenarios.cli import main
+
+    said = ("on a rigid track: the scenario's [track] model = 'lumped' adds the "
+            "wheelsets' and the track's modes, which these leave out")
+    assert main(["modes", "dipped_joint", "--method", "numpy"]) == 0
+    assert f"  {said}\n" in capsys.readouterr().out
+    assert main(["modes", "dipped_joint", "--method", "numpy", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["track"] == said
+    assert main(["modes", "ride_quality", "--method", "numpy"]) == 0
+    assert "rigid track" not in capsys.readouterr().out
