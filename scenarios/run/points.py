@@ -178,8 +178,9 @@ def check_point(values: Mapping, point: RunPoint, base_dir=None,
     coach = coach_parameters(values)
     check_coach_secondary(coach, secondary_variant(values["secondary"], point.variant),
                           "[element] z_2")
-    check_flats(wheel_defects(values, coach), coach, values["run"]["distance"],
-                values["track"]["model"], "[track] model", "[vehicle] flat_position")
+    flats = wheel_defects(values, coach)
+    check_flats(flats, coach, values["run"]["distance"], values["track"]["model"],
+                "[track] model", "[vehicle] flat_position")
     if values["track"]["model"] != "rigid":  # the contacts at their static loads
         from ...vehicle.linear.equations import vehicle_equations
 
@@ -191,7 +192,7 @@ def check_point(values: Mapping, point: RunPoint, base_dir=None,
                          ("p2_cutoff", Allowed("Hz")),
                          ("bump_stop_clearance", Allowed("m", minimum_allowed=True))):
         checked_value(key, limits[key], allowed, "[limits]")
-    _check_impact_steps(values, coach)
+    _check_impact_steps(values, flats)
     _check_mode_steps(values["run"]["time_step"], coach)
     if values["track"]["model"] != "rigid" and isolated_defect(values["track"]) \
             and limits["p2_cutoff"] >= 0.5 / values["run"]["output_step"]:
@@ -215,17 +216,18 @@ def check_point(values: Mapping, point: RunPoint, base_dir=None,
 IMPACT_STEP = 0.25e-3
 
 
-def _check_impact_steps(values: Mapping, coach) -> None:
+def _check_impact_steps(values: Mapping, flats) -> None:
     """Warn where an isolated defect or a wheel flat is run at coarse steps.
 
     P1, P2 and Q_max come from the output samples, thinned from the steps
     without a filter. Measured at a 5 mrad dipped joint, 160 km/h: a 5 ms
     step gave P1 96 kN against 200 kN at 0.25 ms; 0.25 ms written every
     5 ms gave P1 149 kN and P2 146 kN against 97 kN. A 40 mm flat at the
-    default 2 ms / 4 ms gave Q_max 609 kN against 442 kN.
+    default 2 ms / 4 ms gave Q_max 609 kN against 442 kN. ``flats`` are the
+    point's wheel flats (:func:`~..config.build.wheel_defects`).
     """
     track, run = values["track"], values["run"]
-    impact = isolated_defect(track) is not None or bool(wheel_defects(values, coach))
+    impact = isolated_defect(track) is not None or bool(flats)
     steps = {"time_step": run["time_step"], "output_step": run["output_step"]}
     coarse = {k: v for k, v in steps.items() if v > IMPACT_STEP * (1 + 1e-9)}
     if track["model"] != "rigid" and impact and coarse:
