@@ -33,7 +33,6 @@ from ...vehicle.secondary import check_coach_secondary
 from ...vehicle.track.profile import check_synthesis
 from ..config.build import (
     check_plausible_height,
-    check_synthesis_unset,
     coach_parameters,
     profile_path,
     secondary_variant,
@@ -202,9 +201,7 @@ def check_line(scenario: Scenario, max_memory: int, results=None) -> str:
         _check_line_values(line, run, points[0].speed)
         measured = profile_path(track, scenario.base_dir) is not None
         _check_applied(values, measured)
-        if measured:
-            check_synthesis_unset(track)
-        else:
+        if not measured:  # a measured file's band and spacing: validate() refused
             check_grading(line["stretch_length"], line["stretch_scales"],
                           line["blend_length"], track["band_max"])
             if line["blend_length"] < track["band_min"]:
