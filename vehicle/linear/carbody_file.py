@@ -51,6 +51,7 @@ import numpy as np
 from ...errors import InputError, InputTypeError, RailrideWarning, UnitError
 from ...inputfile import check_input_file, write_new_file
 from ...units import dimension_of, parse_quantity
+from ..parameters import ALLOWED
 from .carbody import MODE_KINDS, Carbody, CarbodyMode
 
 __all__ = ["FORMAT", "read_carbody_modes", "write_carbody_modes",
@@ -149,9 +150,8 @@ def parse_carbody_modes(text: str, name: str = "<text>") -> dict:
                                      "gave it first); allowed: once")
                 scale = _unit_scale(unit, _RIGID_UNITS[key], where)
                 rigid[key] = (_number(value, where) * scale, number)
-            elif _RIGID_MEANT.match(line.strip()):
-                key = _RIGID_MEANT.match(line.strip()).group(1).lower()
-                key = key.replace(" ", "_")
+            elif meant := _RIGID_MEANT.match(line.strip()):
+                key = meant.group(1).lower().replace(" ", "_")
                 raise InputError(
                     f"{name}, line {number}: {line.strip()!r} cannot be read as the "
                     f"{key}; allowed: '# {key} [{_RIGID_UNITS[key]}] = <number>' (a "
@@ -367,8 +367,9 @@ def check_carbody_data(data: dict) -> None:
                              "given twice; allowed: each mode once")
 
 
-#: Most flexible modes of a carbody (as of the beam's ``carbody_bending_modes``).
-MAX_FLEXIBLE_MODES = 20
+#: Most flexible modes of a carbody: as many as the beam's
+#: ``carbody_bending_modes`` may have (its bound is exclusive).
+MAX_FLEXIBLE_MODES = int(ALLOWED["carbody_bending_modes"].maximum) - 1
 
 #: The modal mass of a mode of the whole carbody, as a share of its mass times
 #: the largest squared shape value at the points: 0.25 for a free-free uniform
@@ -680,11 +681,8 @@ def modes_from_nastran_punch(path, grids: dict, mass: float, pitch_inertia: floa
                                  "largest value: near a node); allowed: a point "
                                  "every mode moves")
             shape, modal_mass = shape / ref, modal_mass / ref**2
-        index = len(data["modes"])
-        if kinds is not None and index >= len(kinds):
-            raise InputError(f"{len(kinds)} mode kind(s) given for more flexible "
-                             f"modes in {path}; allowed: one kind per mode")
-        kind = "flexible" if kinds is None else kinds[index]
+        index = len(data["modes"])  # too few kinds: refused after the loop
+        kind = "flexible" if kinds is None or index >= len(kinds) else kinds[index]
         data["modes"].append({"kind": kind, "frequency": f,
                               "damping_ratio": float(damping_ratio),
                               "modal_mass": modal_mass})
@@ -693,7 +691,8 @@ def modes_from_nastran_punch(path, grids: dict, mass: float, pitch_inertia: floa
         raise InputError(f"{path}: no mode above rigid_below={rigid_below:g} Hz")
     if kinds is not None and len(kinds) != len(data["modes"]):
         # one more kind than modes: its labels would be one mode out (the
-        # rigid modes counted in), and the bending metrics would follow them
+        # rigid modes counted in), and the bending metrics would follow them;
+        # one fewer: a mode without a kind
         raise InputError(f"{len(kinds)} mode kind(s) given for the "
                          f"{len(data['modes'])} flexible mode(s) in {path} (above "
                          f"rigid_below={rigid_below:g} Hz); allowed: one kind per "

@@ -477,6 +477,10 @@ def test_nastran_punch_converts_to_the_same_modes(tmp_path, capsys):
                        rf"the {N_MODES} flexible mode\(s\)"):  # rigid ones counted
         modes_from_nastran_punch(path, grids, data["mass"], data["pitch_inertia"],
                                  0.02, kinds=["bending"] * (N_MODES + 1))
+    with pytest.raises(InputError, match=rf"{N_MODES - 1} mode kind\(s\) given for "
+                       rf"the {N_MODES} flexible mode\(s\)"):  # one without a kind
+        modes_from_nastran_punch(path, grids, data["mass"], data["pitch_inertia"],
+                                 0.02, kinds=["bending"] * (N_MODES - 1))
     for got, want in zip(converted["modes"], data["modes"], strict=True):
         assert got["frequency"] == pytest.approx(want["frequency"], rel=1e-6)
     np.testing.assert_allclose(converted["shapes"], data["shapes"], rtol=1e-6,
