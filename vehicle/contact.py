@@ -28,6 +28,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from ..errors import InputError
 from ..units import Allowed, checked_value
 
@@ -147,7 +149,15 @@ class HertzContact:
         """(C_H, delta_0, Q0) for :func:`contact_kernel`."""
         return (self.constant, self.static_compression, self.static_load)
 
-    def load(self, u: float, irregularity: float = 0.0) -> float:
-        """Wheel-rail force Q of the wheelset (both wheels) [N]."""
-        return self.static_load + contact_kernel(self.constants, u, irregularity,
-                                                 FLOAT)
+    def load(self, u, irregularity=0.0):
+        """Wheel-rail force Q of the wheelset (both wheels) [N].
+
+        ``u`` and ``irregularity`` [m] are numbers (a float back) or arrays
+        of one shape (an array back, every sample at once).
+        """
+        if np.ndim(u) == 0 and np.ndim(irregularity) == 0:
+            return self.static_load + contact_kernel(self.constants, u, irregularity,
+                                                     FLOAT)
+        return self.static_load + contact_kernel(
+            self.constants, np.asarray(u, dtype=float),
+            np.asarray(irregularity, dtype=float), np)

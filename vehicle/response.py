@@ -30,6 +30,7 @@ RESPONSE_UNITS = {
     "wheel_load": "N",
     "carbody_modes": "m",
     "acceleration_floor": "m/s^2",
+    "wheel_load_steps": "N",
 }
 
 #: Fields with one row per wheelset, leading first.
@@ -97,6 +98,12 @@ class VehicleResponse:
     acceleration_floor : numpy.ndarray or None
         Carbody vertical acceleration at each of ``floor_positions``, shape
         (len(floor_positions), n) [m/s^2].
+    wheel_load_steps : numpy.ndarray or None
+        Q per wheel at every solver step where the output step is coarser,
+        the last at ``time[-1]``, shape (4, m) [N]: an impact rings faster
+        than an output step may follow, so the track loading is rated from
+        these (:meth:`step_wheel_load`). None where ``wheel_load`` is at
+        every step already, and on the rigid track.
     """
 
     time: np.ndarray
@@ -125,6 +132,7 @@ class VehicleResponse:
     mode_names: tuple = ()
     floor_positions: tuple = ()
     acceleration_floor: np.ndarray | None = None
+    wheel_load_steps: np.ndarray | None = None
 
     def __repr__(self) -> str:
         """One line: what the series are (the arrays: :meth:`to_pandas`)."""
@@ -147,6 +155,26 @@ class VehicleResponse:
                                if isinstance(value, np.ndarray) else value)
         return cls(**changes)
 
+    def step_wheel_load(self) -> tuple[np.ndarray, np.ndarray]:
+        """(time [s], Q per wheel (4, m) [N]) at every solver step.
+
+        ``wheel_load`` itself where the output is at every step, else
+        ``wheel_load_steps`` at its times.
+
+        Raises
+        ------
+        InputError
+            On the rigid track, which computes no wheel load.
+        """
+        if self.wheel_load is None:
+            raise InputError("the rigid track model computes no wheel-rail force; "
+                             "allowed: [track] model = contact or lumped")
+        if self.wheel_load_steps is None:
+            return self.time, self.wheel_load
+        last = np.round(self.time[-1] / self.time_step)
+        steps = last - np.arange(self.wheel_load_steps.shape[-1])[::-1]
+        return steps * self.time_step, self.wheel_load_steps
+
     @property
     def sample_rate(self) -> float:
         """Output sampling rate, 1 / output interval [Hz]."""
@@ -158,8 +186,8 @@ class VehicleResponse:
         sides = ("front", "rear")
         for f in fields(self):
             value = getattr(self, f.name)
-            if not isinstance(value, np.ndarray):
-                continue
+            if not isinstance(value, np.ndarray) or f.name == "wheel_load_steps":
+                continue  # the output times' columns only
             unit = RESPONSE_UNITS[f.name]
             if value.ndim == 1:
                 out[f"{f.name} [{unit}]"] = value
@@ -227,7 +255,10 @@ class VehicleResponse:
         changes = {}
         for f in fields(self):
             value = getattr(self, f.name)
-            if isinstance(value, np.ndarray):
+            if f.name == "wheel_load_steps" and value is not None:
+                step_time = self.step_wheel_load()[0]
+                changes[f.name] = value[..., step_time >= t_start - 1e-12]
+            elif isinstance(value, np.ndarray):
                 changes[f.name] = value[..., keep]
             else:
                 changes[f.name] = value

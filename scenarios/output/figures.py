@@ -199,12 +199,13 @@ def wheel_load_figure(out: Path, run, name: str = "wheel_loads.png") -> str:
     fig, (ax, spread) = new_figure(1, 2, figsize=(12, 4.5),
                                    gridspec_kw={"width_ratios": [3, 2]})
     twenty = q_filtered(response) / 1e3
-    late = response.time >= response.time[0] + run.run_in
-    q = response.wheel_load[0] / 1e3
-    centre = response.time[late][np.argmax(q[late])]
-    near = np.abs(response.time - centre) <= 1.0
-    ax.plot(response.time[near], q[near], lw=0.6, color="0.55", label="Q")
-    ax.plot(response.time[near], twenty[0][near], lw=1.5, color="C0",
+    time, loads = response.step_wheel_load()  # the steps Q is rated at
+    late = time >= response.time[0] + run.run_in
+    q = loads[0] / 1e3
+    centre = time[late][np.argmax(q[late])]
+    near = np.abs(time - centre) <= 1.0
+    ax.plot(time[near], q[near], lw=0.6, color="0.55", label="Q")
+    ax.plot(time[near], twenty[0][near], lw=1.5, color="C0",
             label="Q, 20 Hz low-pass")
     ax.axhline(response.static_wheel_load[0] / 1e3, color="0.3", ls=":", lw=1,
                label="Q0")
@@ -397,8 +398,9 @@ def track_loading_figures(out: Path, runs, defect, p2_rows,
     fig, (ax, zoom) = new_figure(2, figsize=(10, 7.5))
     for run in runs:
         response = run.response
-        position = response.speed * response.time  # the leading wheelset
-        q = response.wheel_load[0] / 1e3
+        time, loads = response.step_wheel_load()  # the steps P1, P2 are read at
+        position = response.speed * time  # the leading wheelset
+        q = loads[0] / 1e3
         keep = slice(None)
         if defect is not None:
             start, length = defect

@@ -195,11 +195,12 @@ def check_point(values: Mapping, point: RunPoint, base_dir=None,
     _check_impact_steps(values, flats)
     _check_mode_steps(values["run"]["time_step"], coach)
     if values["track"]["model"] != "rigid" and isolated_defect(values["track"]) \
-            and limits["p2_cutoff"] >= 0.5 / values["run"]["output_step"]:
+            and limits["p2_cutoff"] >= 0.5 / values["run"]["time_step"]:
+        # P2 is filtered from the wheel loads at every solver step
         raise InputError(f"[limits] p2_cutoff={limits['p2_cutoff']:g} Hz is above "
-                         "half the output rate; allowed: below "
-                         f"{0.5 / values['run']['output_step']:g} Hz (or a smaller "
-                         "output_step)")
+                         "half the solver's step rate; allowed: below "
+                         f"{0.5 / values['run']['time_step']:g} Hz (or a smaller "
+                         "time_step)")
     run = values["run"]
     plan = plan_run(point.speed, run["distance"], run["time_step"],
                     run["output_step"], run["run_in"], values["limits"])
@@ -211,34 +212,33 @@ def check_point(values: Mapping, point: RunPoint, base_dir=None,
                     results)
 
 
-#: Longest step and output step that resolve an impact on a flexible track
-#: [s]: the P1 force of a dipped joint rings at 435 Hz (2.3 ms a period).
+#: Longest time step that resolves an impact on a flexible track [s]: the
+#: P1 force of a dipped joint rings at 435 Hz (2.3 ms a period).
 IMPACT_STEP = 0.25e-3
 
 
 def _check_impact_steps(values: Mapping, flats) -> None:
-    """Warn where an isolated defect or a wheel flat is run at coarse steps.
+    """Warn where an isolated defect or a wheel flat is run at a coarse step.
 
-    P1, P2 and Q_max come from the output samples, thinned from the steps
-    without a filter. Measured at a 5 mrad dipped joint, 160 km/h: a 5 ms
-    step gave P1 96 kN against 200 kN at 0.25 ms; 0.25 ms written every
-    5 ms gave P1 149 kN and P2 146 kN against 97 kN. A 40 mm flat at the
-    default 2 ms / 4 ms gave Q_max 609 kN against 442 kN. ``flats`` are the
-    point's wheel flats (:func:`~..config.build.wheel_defects`).
+    P1, P2 and Q_max are rated at every solver step, whatever the output
+    step (a 0.25 ms step written every 5 ms gives them to the last digit of
+    0.25 ms written every step), but a coarse step misses the impact
+    itself. Measured at a 5 mrad dipped joint, 160 km/h: a 5 ms step gave
+    P1 96 kN against 200 kN at 0.25 ms; a 40 mm flat at 40 km/h and a 2 ms
+    step gave Q_max 631 kN against 442 kN. ``flats`` are the point's wheel
+    flats (:func:`~..config.build.wheel_defects`).
     """
-    track, run = values["track"], values["run"]
+    track, step = values["track"], values["run"]["time_step"]
     impact = isolated_defect(track) is not None or bool(flats)
-    steps = {"time_step": run["time_step"], "output_step": run["output_step"]}
-    coarse = {k: v for k, v in steps.items() if v > IMPACT_STEP * (1 + 1e-9)}
-    if track["model"] != "rigid" and impact and coarse:
-        said = ", ".join(f"{k} = {v * 1e3:g} ms" for k, v in coarse.items())
+    if track["model"] != "rigid" and impact and step > IMPACT_STEP * (1 + 1e-9):
         warnings.warn(RailrideWarning(
-            f"[run] {said}: an impact on a flexible track rings at hundreds of Hz "
-            "and its P1, P2 and Q_max come from the output samples: coarser steps "
-            "miss or alias them (a dipped joint's P1 was 96 kN at a 5 ms step "
-            "against 200 kN at 0.25 ms, P2 146 kN against 97 kN written every "
-            f"5 ms); allowed without this warning: both at most {IMPACT_STEP * 1e3:g}"
-            " ms"), stacklevel=4)
+            f"[run] time_step = {step * 1e3:g} ms: an impact on a flexible track "
+            "rings at hundreds of Hz, and a coarser step misses it (a dipped "
+            "joint's P1 was 96 kN at a 5 ms step against 200 kN at 0.25 ms, a "
+            "40 mm wheel flat's Q_max 631 kN at 2 ms against 442 kN); allowed "
+            f"without this warning: at most {IMPACT_STEP * 1e3:g} ms (the "
+            "output_step may be coarser: the wheel loads are rated at every "
+            "step)"), stacklevel=4)
 
 
 #: Fewest time steps per period of a carbody mode unwarned: below, the

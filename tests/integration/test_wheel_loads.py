@@ -191,12 +191,12 @@ def test_a_wheel_flat_against_the_wheel_on_track_model():
 
 def test_p2_q_max_and_rms_converge_at_second_order():
     # Halving the step from the scenario's 0.25 ms, against the run at
-    # 15.6 us: P2 and Q_max at the joint (160 km/h) and the carbody rms, all
-    # read from output at 0.25 ms so that only the integration changes.
-    # Generalised-alpha is of second order. Measured orders: rms 1.97, 2.16,
-    # 2.36; Q_max 2.37, 1.94, 2.28; P2 2.08, 2.33 below 0.125 ms. P2 needs
-    # omega h < 0.2 for the P1 ringing (about 400 Hz) before its error falls
-    # steadily, but is within 0.05 % of the finest from 0.25 ms on.
+    # 15.6 us: P2 and Q_max at the joint (160 km/h), rated at every step, and
+    # the carbody rms. Generalised-alpha is of second order. Measured orders:
+    # rms 2.00, 2.16, 2.37; Q_max 1.64, 1.91, 2.32; P2 2.01, 2.34 below
+    # 0.125 ms. P2 and Q_max need omega h < 0.2 for the P1 ringing (about
+    # 400 Hz; omega h = 0.68 at 0.25 ms) before their errors fall at the
+    # order steadily, but P2 is within 0.05 % of the finest from 0.25 ms on.
     speed = 160 / 3.6
     s = np.arange(0.0, 160.0, 0.01)
     joint = dipped_joint(2e-3, 10.0, 100.0, s)
@@ -214,10 +214,10 @@ def test_p2_q_max_and_rms_converge_at_second_order():
     print(f"relative errors {errors.T}, observed orders {order.T}")
     p2, q_max, rms = order.T
     assert np.all((1.7 < p2[1:]) & (p2[1:] < 3.0))
-    assert np.all((1.7 < q_max) & (q_max < 3.0))
+    assert np.all((1.7 < q_max[1:]) & (q_max[1:] < 3.0)) and q_max[0] > 1.5
     assert np.all((1.7 < rms) & (rms < 4.0))
     # the scenario's 0.25 ms step is accurate to 1 % in P2 and Q_max
-    # (measured 0.03 % and 0.6 %)
+    # (measured 0.003 % and 0.5 %)
     assert np.all(errors[0, :2] < 0.01)
 
 
@@ -281,3 +281,50 @@ def test_short_wave_roughness_against_the_frequency_domain():
         variances += [np.var(q[late]) for q in run.wheel_load]
     assert math.sqrt(np.mean(variances)) == pytest.approx(
         math.sqrt(np.mean([r**2 for r in expected.values()])), rel=0.03)
+
+
+def _joint_at(output_step, segment=None):
+    """The scenario's 5 mrad joint at 160 km/h, 0.25 ms steps, full Newton."""
+    speed = 160 / 3.6
+    s = np.arange(0.0, 80.0, 0.01)
+    joint = dipped_joint(5e-3, 10.0, 30.0, s)
+    return simulate(P, "nonlinear", joint, speed, 70.0 / speed, time_step=2.5e-4,
+                    output_step=output_step, track=JENKINS, segment=segment,
+                    newton="full")
+
+
+def test_the_wheel_loads_are_rated_at_every_step_whatever_the_output_step():
+    # Measured before the loads were rated at every step: written every 5 ms,
+    # P1 149 kN and P2 146 kN against 200 and 97 kN written every 0.25 ms.
+    # The output step only chooses what is written, so every rated value is
+    # that of the run written at every step, to round-off (measured equal).
+    every = _joint_at(2.5e-4)
+    thinned = _joint_at(5e-3)
+    assert thinned.time.size < every.time.size / 19
+    a = evaluate_track_loading(every, defect=(30.0, 10.0))
+    b = evaluate_track_loading(thinned, defect=(30.0, 10.0))
+    assert a.p1["wheelset1"] > 3 * a.q0["wheelset1"]  # the impact is there
+    for name in ("p1", "p2", "q_max", "q_min", "q_p9985", "q_p0015",
+                 "contact_loss_time"):
+        for wheelset, value in getattr(a, name).items():
+            assert getattr(b, name)[wheelset] == pytest.approx(
+                value, rel=1e-12, abs=1e-9), (name, wheelset)
+    assert a.contact_loss_events == b.contact_loss_events
+    # written every 5 ms the output samples miss the peak
+    assert thinned.wheel_load[0].max() < 0.9 * a.p1["wheelset1"]
+    time, loads = thinned.step_wheel_load()
+    np.testing.assert_allclose(time, every.time, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(loads, every.wheel_load, rtol=0, atol=1e-6)
+
+
+def test_segments_keep_every_step_of_the_wheel_loads():
+    # 0.1234 s segments end between output samples (5 ms = 20 steps): each
+    # segment's steps after its last output time wait for the next one, so
+    # the joined record has every step, equal to the one run's to round-off
+    # (full Newton: the segmented solve is the same solve).
+    one = _joint_at(5e-3)
+    parts = _joint_at(5e-3, segment=0.1234)
+    (t1, q1), (t2, q2) = one.step_wheel_load(), parts.step_wheel_load()
+    assert t2.size == t1.size == round(one.time[-1] / 2.5e-4) + 1
+    np.testing.assert_allclose(t2, t1, rtol=0, atol=1e-12)
+    assert np.max(np.abs(q2 - q1)) < 1e-9 * np.max(q1)

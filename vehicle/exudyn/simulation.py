@@ -36,7 +36,7 @@ from ..track import TrackProfile
 from ..track.structure import RIGID, TrackModel
 from .coach import CoachModel, build_coach
 from .solver import NEWTON_TOLERANCE, SegmentedSolve, release, solver_settings
-from .wheels import wheel_irregularity, wheel_outputs
+from .wheels import wheel_irregularity, wheel_loads, wheel_outputs
 
 __all__ = ["simulate", "simulate_segments", "exudyn_modes"]
 
@@ -236,6 +236,13 @@ class _Outputs:
     (:meth:`~.solver.SegmentedSolve.empty_sensors`), so they hold one
     segment; a solve writes them once more at its start, a step already
     seen.
+
+    Where the output step is coarser than the solver's and the wheelsets
+    run on contacts, the wheelset and rail coordinates of every step are
+    kept too (``"wheelset0@steps"``, ...): those after an output time up to
+    the next one, the last at the output time, so that the segments' step
+    records join without a gap; a segment's steps after its last output
+    time wait for the next one's.
     """
 
     def __init__(self, model: CoachModel) -> None:
@@ -245,17 +252,34 @@ class _Outputs:
         self.every = model.timing.record_every
         self.last = -1  # last step index taken
         self.kept = -1  # last output step index
+        self.fine = [name for name in self.sensors if name.startswith(
+            ("wheelset", "track")) and not name.endswith("_t")] \
+            if model.contacts and self.every > 1 else []
+        self.waiting = {}  # name -> (steps, values) after the last output time
 
     def take(self, solver: SegmentedSolve) -> dict:
         """Sensor name -> (time, values (n, k)) of the segment; empties them."""
-        out, steps = {}, None
+        out, steps, fine = {}, None, {}
         for name, number in self.sensors.items():
             data = np.asarray(self.mbs.GetSensorStoredData(number)).reshape(
                 -1, 1 + np.size(self.mbs.GetSensorValues(number)))
             n = np.round(data[:, 0] / self.time_step).astype(np.int64)
-            keep = (n > self.last) & (n % self.every == 0)
+            new = n > self.last
+            keep = new & (n % self.every == 0)
             steps = n[keep]
             out[name] = (steps * self.time_step, data[keep, 1:])
+            if name in self.fine:
+                fine[name] = (n[new], data[new, 1:])
+        for name, (n, values) in fine.items():
+            if name in self.waiting:
+                n = np.concatenate([self.waiting[name][0], n])
+                values = np.concatenate([self.waiting[name][1], values])
+            if np.any(np.diff(n) != 1):
+                raise SimulationError(  # pragma: no cover - a bug, never silent
+                    f"solver steps missing after t = {n[0] * self.time_step:g} s")
+            owned = n <= (steps[-1] if steps.size else -1)
+            out[f"{name}@steps"] = (n[owned] * self.time_step, values[owned])
+            self.waiting[name] = (n[~owned], values[~owned])
         if steps.size:
             expected = np.arange(self.kept + self.every if self.kept >= 0 else 0,
                                  steps[-1] + 1, self.every)
@@ -336,6 +360,13 @@ def _collect(model: CoachModel, data: dict, readout: _Readout) -> VehicleRespons
                   np.array([data[f"track{j}"][1][:, 0] for j in range(4)])
                   if model.track_nodes else None)
     outputs = wheel_outputs(model, time, bogies, bogie_rates, *wheels)
+    if "wheelset0@steps" in data:  # Q at every step: impacts outrun the output
+        step_time = data["wheelset0@steps"][0]
+        outputs["wheel_load_steps"] = wheel_loads(
+            model, step_time,
+            np.array([data[f"wheelset{j}@steps"][1][:, 0] for j in range(4)]),
+            np.array([data[f"track{j}@steps"][1][:, 0] for j in range(4)])
+            if model.track_nodes else None)
     floor = None if readout.floor is None else readout.floor @ carbody_tt.T
     return VehicleResponse(
         time=time,

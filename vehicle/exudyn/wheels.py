@@ -31,7 +31,7 @@ from .connector import SYMBOLIC_MATH
 from .rail_input import StepTable, track_positions
 
 __all__ = ["add_bogie_with_wheelsets", "add_track", "add_contacts",
-           "wheel_irregularity", "wheel_outputs"]
+           "wheel_irregularity", "wheel_outputs", "wheel_loads"]
 
 
 def add_bogie_with_wheelsets(model, bogie: int, generic_node) -> int:
@@ -169,11 +169,23 @@ def wheel_outputs(model, time, bogies, bogie_rates, wheels=None, wheel_rates=Non
            "primary_force": params.primary_stiffness * deflection
            + params.primary_damping * rate}
     if model.contacts:
-        rails = np.zeros_like(wheels) if rails is None else rails
-        loads = np.array([
-            [contact.load(u, r) for u, r in zip(rails[j] - wheels[j],
-                                                irregularity[j], strict=True)]
-            for j, contact in enumerate(model.contacts)])
-        out["wheel_load"] = 0.5 * loads  # per wheel: both wheels alike
+        out["wheel_load"] = wheel_loads(model, time, wheels, rails, irregularity)
         out["static_wheel_load"] = tuple(0.5 * c.static_load for c in model.contacts)
     return out
+
+
+def wheel_loads(model, time, wheels, rails=None, irregularity=None) -> np.ndarray:
+    """The vertical wheel-rail force Q per wheel at ``time``, shape (4, n) [N].
+
+    From the Hertzian law of each wheelset's contact
+    (:meth:`~railride.vehicle.contact.HertzContact.load`), half the
+    wheelset's: both wheels alike. ``wheels`` and ``rails`` are the wheelset
+    and rail (top layer; None: the rigid rail) displacements, shape (4, n)
+    [m]; ``irregularity`` (shape (4, n)) is the one under each wheelset,
+    computed if not given.
+    """
+    if irregularity is None:
+        irregularity = wheel_irregularity(model, time).T
+    rails = np.zeros_like(wheels) if rails is None else rails
+    return 0.5 * np.array([contact.load(rails[j] - wheels[j], irregularity[j])
+                           for j, contact in enumerate(model.contacts)])

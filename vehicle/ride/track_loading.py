@@ -1,7 +1,10 @@
 """What a run does to the track: wheel loads and their statistics, P1 and P2.
 
 All forces are per wheel (half the wheelset's: the vertical plane loads
-both wheels alike), as EN 14363 evaluates the vertical wheel force Q.
+both wheels alike), as EN 14363 evaluates the vertical wheel force Q. They
+are rated at every solver step, not at the output samples: an impact's
+P1 rings at hundreds of Hz, and a 0.25 ms step written every 5 ms had
+given P1 149 kN and P2 146 kN against 200 and 97 kN from every step.
 
 - Q0, Q_max, Q_min per wheelset; the dynamic increment (Q_max - Q0)/Q0 and
   the unloading (Q0 - Q_min)/Q0;
@@ -16,8 +19,7 @@ both wheels alike), as EN 14363 evaluates the vertical wheel force Q.
   peak) and P2 (the largest force after a zero-phase low-pass between the
   unsprung mass's resonance on the track and the track's own, 150 Hz by
   default): the two peaks of Jenkins et al. (1974);
-- the time in loss of contact (Q = 0) and the number of events, at the
-  output rate;
+- the time in loss of contact (Q = 0) and the number of events;
 - the largest secondary stroke against a bump-stop clearance, if one is set.
 
 References
@@ -159,14 +161,18 @@ def q_filtered(response):
     """The wheel loads low-passed at 20 Hz as EN 14363 rates them [N].
 
     A causal 4th-order Butterworth filter per wheelset (the order is an
-    assumption: the standard's text was not at hand).
+    assumption: the standard's text was not at hand), at every solver step
+    (the times: :meth:`VehicleResponse.step_wheel_load
+    <railride.VehicleResponse.step_wheel_load>`).
     """
-    return _low_pass(response.wheel_load, response.sample_rate, Q_LOW_PASS,
-                     zero_phase=False)
+    time, load, rate = _steps(response)
+    return _low_pass(load, rate, Q_LOW_PASS, zero_phase=False)
 
 
 def p2_filtered(response, cutoff: float = P2_CUTOFF):
     """The wheel loads low-passed for P2, zero-phase, per wheelset [N].
+
+    At every solver step, as :func:`q_filtered`.
 
     Parameters
     ----------
@@ -176,8 +182,14 @@ def p2_filtered(response, cutoff: float = P2_CUTOFF):
         Cut-off of the 2nd-order Butterworth filter, run forward and back
         [Hz].
     """
-    return _low_pass(response.wheel_load, response.sample_rate, cutoff,
-                     zero_phase=True)
+    time, load, rate = _steps(response)
+    return _low_pass(load, rate, cutoff, zero_phase=True)
+
+
+def _steps(response):
+    """(time [s], Q per wheel [N], their sampling rate [Hz]) at the steps."""
+    time, load = response.step_wheel_load()
+    return time, load, 1.0 / float(np.median(np.diff(time)))
 
 
 def _peak(signal) -> float:
@@ -233,12 +245,10 @@ def evaluate_track_loading(response, run_in: float = 0.0,
     .. [2] H. H. Jenkins et al., Railway Engineering Journal 3(1), 1974
        (P1, P2).
     """
-    if response.wheel_load is None:
-        raise InputError("the rigid track model computes no wheel-rail force; "
-                         "allowed: [track] model = contact or lumped")
-    fs = response.sample_rate
-    keep = response.time >= response.time[0] + run_in - 1e-12
-    names = [f"wheelset{j + 1}" for j in range(response.wheel_load.shape[0])]
+    time, loads, fs = _steps(response)  # InputError on the rigid track
+    keep = time >= response.time[0] + run_in - 1e-12
+    rated = response.time >= response.time[0] + run_in - 1e-12  # output times
+    names = [f"wheelset{j + 1}" for j in range(loads.shape[0])]
     out = {k: {} for k in ("q0", "q_max", "q_min", "dynamic_increment", "unloading",
                            "q_p9985", "q_p0015", "q_limit", "q_passes",
                            "contact_loss_time", "contact_loss_events", "p1", "p2")}
@@ -247,7 +257,7 @@ def evaluate_track_loading(response, run_in: float = 0.0,
     smooth = p2_filtered(response, p2_cutoff) if defect is not None else None
     twenty_hz = q_filtered(response)
     for j, name in enumerate(names):
-        q, q0 = response.wheel_load[j], response.static_wheel_load[j]
+        q, q0 = loads[j], response.static_wheel_load[j]
         late = q[keep]
         filtered = twenty_hz[j][keep]
         open_ = late <= 0.0
@@ -265,28 +275,30 @@ def evaluate_track_loading(response, run_in: float = 0.0,
             np.diff(open_.astype(int)) == 1) + int(open_[0]))
         p1 = p2 = math.nan
         if defect is not None:
-            window = _defect_window(response, offsets[j], defect)
+            window = _defect_window(response.speed * time + offsets[j], defect,
+                                    response.speed)
             if np.any(window):
                 p1 = _peak(q[window])
                 p2 = _peak(smooth[j][window])
         out["p1"][name], out["p2"][name] = p1, p2
-    stroke = np.abs(response.element_compression[:, keep])
+    stroke = np.abs(response.element_compression[:, rated])
     hits = int(np.count_nonzero(stroke >= bump_stop_clearance)) \
         if bump_stop_clearance > 0 else 0
     return TrackLoading(**out,
                         primary_deflection_max=float(
-                            np.abs(response.primary_deflection[:, keep]).max()),
+                            np.abs(response.primary_deflection[:, rated]).max()),
                         secondary_stroke_max=float(stroke.max()),
                         bump_stop_hits=hits,
                         bump_stop_clearance=float(bump_stop_clearance))
 
 
-def _defect_window(response, offset: float, defect) -> np.ndarray:
-    """Samples from the wheelset reaching the defect until 0.1 s after it."""
+def _defect_window(position, defect, speed: float) -> np.ndarray:
+    """Samples from the wheelset reaching the defect until 0.1 s after it.
+
+    ``position`` is the wheelset's track position at each sample [m].
+    """
     start, length = defect
-    position = response.speed * response.time + offset
-    return (position >= start - 0.5) & (position <= start + length
-                                        + 0.1 * response.speed)
+    return (position >= start - 0.5) & (position <= start + length + 0.1 * speed)
 
 
 def jenkins_p2(static_load: float, dip_angle: float, speed: float,

@@ -160,7 +160,7 @@ LOADING = {
      "bump_stop_clearance=-0.001 m is out of range; allowed: bump_stop_clearance "
      ">= 0 m"),
     ({"limits": {"p2_cutoff": '"3000 Hz"'}}, "p2_cutoff=3000 Hz is above half the "
-     "output rate"),
+     "solver's step rate; allowed: below 2000 Hz (or a smaller time_step)"),
     ({"track": {"model": '"elastic"'}}, "[track] model: 'elastic' is not allowed; "
      "allowed: rigid, contact, lumped"),
     ({"track": {"structure": '"nope"'}}, "[track] structure: 'nope' is not allowed"),
@@ -200,16 +200,18 @@ def test_a_carbody_mode_too_fast_for_the_step_is_warned_of(tmp_path, capsys):
     assert "cannot follow" not in capsys.readouterr().err
 
 
-def test_an_impact_at_coarse_steps_is_warned_of(tmp_path, capsys):
-    """A dipped joint at 0.25 ms written every 5 ms gave P2 146 kN for 97 kN
-    (measured, 160 km/h): the forces come from the thinned output."""
+def test_an_impact_at_a_coarse_step_is_warned_of(tmp_path, capsys):
+    """A dipped joint's P1 was 96 kN at a 5 ms step against 200 kN at 0.25 ms
+    (measured, 160 km/h). The output step may be coarser: the wheel loads
+    are rated at every step."""
     path = write(tmp_path, LOADING, limits={"p2_cutoff": '"90 Hz"'},
                  run={"output_step": '"1 ms"', "time_step": '"1 ms"'})
     assert main(["validate", str(path)]) == 0
     err = capsys.readouterr().err
-    assert "[run] time_step = 1 ms, output_step = 1 ms: an impact on a flexible " \
-        "track rings at hundreds of Hz" in err
-    assert main(["validate", str(write(tmp_path, LOADING))]) == 0  # 0.25 ms
+    assert "[run] time_step = 1 ms: an impact on a flexible track rings at " \
+        "hundreds of Hz, and a coarser step misses it" in err
+    thinned = write(tmp_path, LOADING, run={"output_step": '"5 ms"'})
+    assert main(["validate", str(thinned)]) == 0  # 0.25 ms written every 5 ms
     assert "impact" not in capsys.readouterr().err
 
 

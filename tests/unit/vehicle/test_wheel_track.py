@@ -152,7 +152,7 @@ def _response(q, fs=4000.0, speed=20.0, compression=None):
         time=t, wheel_load=q, static_wheel_load=tuple(np.full(q.shape[0], 5e4)),
         wheelset_positions=(11.78, 9.22, -9.22, -11.78)[:q.shape[0]], speed=speed,
         sample_rate=fs, element_compression=compression,
-        primary_deflection=np.zeros((4, t.size)))
+        primary_deflection=np.zeros((4, t.size)), step_wheel_load=lambda: (t, q))
 
 
 def test_q_statistics_of_a_known_signal():
