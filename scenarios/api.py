@@ -31,7 +31,7 @@ from .config import sections
 from .config.build import check_synthesis_unset, track_profile
 from .config.loader import resolve_section
 from .run.collection import RunCollection, rate_run
-from .run.points import check_flats, check_ramp_rated
+from .run.points import check_flats, check_ramp_rated, check_steps
 
 __all__ = ["coach", "track", "run", "modes", "fit"]
 
@@ -292,6 +292,10 @@ def run(coach: CoachParameters | str | None = None, track: TrackProfile | None =
     check_flats(wheel_defects, params, reach, model.model,
                 "railride.run() track_model", "WheelFlat first_contact")
     check_floor_positions(params, timing["floor_positions"])
+    check_steps(timing["time_step"], params,
+                model.wheelsets_have_mass and (defect is not None or bool(wheel_defects)),
+                loading["p2_cutoff"] if defect is not None else None,
+                "railride.run()", "railride.run() limits", stacklevel=3)
     for secondary in secondaries:
         check_coach_secondary(params, secondary)
     if track.height.any():  # a level rail fades in nothing

@@ -412,14 +412,14 @@ def simulate_run(coach, secondary, profile, speed, distance=None, time_step=2e-3
     rates it in a helper process (:mod:`.background`). Parameters are those
     of :func:`rate_run`.
     """
-    from ...vehicle.exudyn.simulation import simulate
-
     if distance is None:
         distance = profile.length
     plan = plan_run(speed, distance, time_step, output_step, run_in, limits)
     if plan.distance > profile.length + 1e-9:
         raise InputError(f"distance={plan.distance:g} m is longer than the profile "
                          f"({profile.length:g} m); allowed: up to the profile length")
+    from ...vehicle.exudyn.simulation import simulate  # after the checks: 0.3 s
+
     start = time.perf_counter()
     response = simulate(coach, secondary, profile, plan.speed, plan.duration,
                         time_step=plan.time_step, output_step=plan.output_step,

@@ -33,7 +33,7 @@ from .collection import Rating, Run, plan_run, simulate_run
 from .resources import DEFAULT_MAX_MEMORY, check_resources, estimate_run
 
 __all__ = ["RunPoint", "grid", "check_point", "run_point", "simulate_point",
-           "check_ramp_rated", "PROFILE_MARGIN", "MEASURED"]
+           "check_ramp_rated", "check_steps", "PROFILE_MARGIN", "MEASURED"]
 
 #: Profile length beyond the distance run [m]: the spline's last sample.
 PROFILE_MARGIN = 1.0
@@ -192,15 +192,10 @@ def check_point(values: Mapping, point: RunPoint, base_dir=None,
                          ("p2_cutoff", Allowed("Hz")),
                          ("bump_stop_clearance", Allowed("m", minimum_allowed=True))):
         checked_value(key, limits[key], allowed, "[limits]")
-    _check_impact_steps(values, flats)
-    _check_mode_steps(values["run"]["time_step"], coach)
-    if values["track"]["model"] != "rigid" and isolated_defect(values["track"]) \
-            and limits["p2_cutoff"] >= 0.5 / values["run"]["time_step"]:
-        # P2 is filtered from the wheel loads at every solver step
-        raise InputError(f"[limits] p2_cutoff={limits['p2_cutoff']:g} Hz is above "
-                         "half the solver's step rate; allowed: below "
-                         f"{0.5 / values['run']['time_step']:g} Hz (or a smaller "
-                         "time_step)")
+    flexible = values["track"]["model"] != "rigid"
+    defect = flexible and isolated_defect(values["track"]) is not None
+    check_steps(values["run"]["time_step"], coach, defect or (flexible and bool(flats)),
+                limits["p2_cutoff"] if defect else None)
     run = values["run"]
     plan = plan_run(point.speed, run["distance"], run["time_step"],
                     run["output_step"], run["run_in"], values["limits"])
@@ -217,30 +212,6 @@ def check_point(values: Mapping, point: RunPoint, base_dir=None,
 IMPACT_STEP = 0.25e-3
 
 
-def _check_impact_steps(values: Mapping, flats) -> None:
-    """Warn where an isolated defect or a wheel flat is run at a coarse step.
-
-    P1, P2 and Q_max are rated at every solver step, whatever the output
-    step (a 0.25 ms step written every 5 ms gives them to the last digit of
-    0.25 ms written every step), but a coarse step misses the impact
-    itself. Measured at a 5 mrad dipped joint, 160 km/h: a 5 ms step gave
-    P1 96 kN against 200 kN at 0.25 ms; a 40 mm flat at 40 km/h and a 2 ms
-    step gave Q_max 631 kN against 442 kN. ``flats`` are the point's wheel
-    flats (:func:`~..config.build.wheel_defects`).
-    """
-    track, step = values["track"], values["run"]["time_step"]
-    impact = isolated_defect(track) is not None or bool(flats)
-    if track["model"] != "rigid" and impact and step > IMPACT_STEP * (1 + 1e-9):
-        warnings.warn(RailrideWarning(
-            f"[run] time_step = {step * 1e3:g} ms: an impact on a flexible track "
-            "rings at hundreds of Hz, and a coarser step misses it (a dipped "
-            "joint's P1 was 96 kN at a 5 ms step against 200 kN at 0.25 ms, a "
-            "40 mm wheel flat's Q_max 631 kN at 2 ms against 442 kN); allowed "
-            f"without this warning: at most {IMPACT_STEP * 1e3:g} ms (the "
-            "output_step may be coarser: the wheel loads are rated at every "
-            "step)"), stacklevel=4)
-
-
 #: Fewest time steps per period of a carbody mode unwarned: below, the
 #: integrator cannot follow it (a mode in kHz typed for Hz ran, and its
 #: report read "bending nan Hz"; modes to 84 Hz moved N_MVZ 1.7 % between
@@ -248,10 +219,42 @@ def _check_impact_steps(values: Mapping, flats) -> None:
 MODE_STEPS = 4
 
 
-def _check_mode_steps(time_step: float, coach) -> None:
-    """Warn of carbody modes too fast for the time step."""
+def check_steps(time_step: float, coach, impact: bool, p2_cutoff: float | None = None,
+                where: str = "[run]", limits: str = "[limits]",
+                stacklevel: int = 4) -> None:
+    """The time step against what it must follow; warns, or refuses a P2 cut-off.
+
+    - An impact (an isolated defect or a wheel flat on a flexible track) at
+      a step above :data:`IMPACT_STEP` is warned of. P1, P2 and Q_max are
+      rated at every solver step, whatever the output step (a 0.25 ms step
+      written every 5 ms gives them to the last digit of 0.25 ms written
+      every step), but a coarse step misses the impact itself. Measured at
+      a 5 mrad dipped joint, 160 km/h: a 5 ms step gave P1 96 kN against
+      200 kN at 0.25 ms; a 40 mm flat at 40 km/h and a 2 ms step gave Q_max
+      631 kN against 442 kN.
+    - P2's low-pass, filtered from the wheel loads at every step, must lie
+      below half the step's rate (``p2_cutoff`` [Hz]; None: no defect).
+    - Carbody modes with fewer than :data:`MODE_STEPS` steps a period are
+      warned of.
+
+    ``where`` and ``limits`` name the step's and the cut-off's place in the
+    messages ("[run]", "[limits]" in a scenario).
+    """
     from ...vehicle.linear.carbody import carbody_of
 
+    if impact and time_step > IMPACT_STEP * (1 + 1e-9):
+        warnings.warn(RailrideWarning(
+            f"{where} time_step = {time_step * 1e3:g} ms: an impact on a flexible "
+            "track rings at hundreds of Hz, and a coarser step misses it (a dipped "
+            "joint's P1 was 96 kN at a 5 ms step against 200 kN at 0.25 ms, a "
+            "40 mm wheel flat's Q_max 631 kN at 2 ms against 442 kN); allowed "
+            f"without this warning: at most {IMPACT_STEP * 1e3:g} ms (the "
+            "output_step may be coarser: the wheel loads are rated at every "
+            "step)"), stacklevel=stacklevel)
+    if p2_cutoff is not None and p2_cutoff >= 0.5 / time_step:
+        raise InputError(f"{limits} p2_cutoff={p2_cutoff:g} Hz is above half the "
+                         "solver's step rate; allowed: below "
+                         f"{0.5 / time_step:g} Hz (or a smaller time_step)")
     carbody = carbody_of(coach)
     fast = [(name, mode.frequency) for name, mode in
             zip(carbody.mode_names(), carbody.modes, strict=True)
@@ -260,11 +263,11 @@ def _check_mode_steps(time_step: float, coach) -> None:
         listed = ", ".join(f"{name} at {f:g} Hz" for name, f in fast[:3]) + \
             (f" and {len(fast) - 3} more" if len(fast) > 3 else "")
         warnings.warn(RailrideWarning(
-            f"[run] time_step = {time_step * 1e3:g} ms takes fewer than "
+            f"{where} time_step = {time_step * 1e3:g} ms takes fewer than "
             f"{MODE_STEPS} steps a period of the carbody's {listed}: the solver "
             "cannot follow them (check the modes' frequency unit); allowed without "
             f"this warning: a time_step up to {1e3 / (MODE_STEPS * fast[0][1]):.3g} "
-            "ms, or those modes left out"), stacklevel=4)
+            "ms, or those modes left out"), stacklevel=stacklevel)
 
 
 def _check_ramp(values: Mapping, point: RunPoint, coach) -> None:

@@ -136,6 +136,28 @@ def test_run_checks_its_defects_before_any_simulation():
                      defect=(5000, 10))
 
 
+def test_run_checks_its_step_as_a_scenario_does():
+    """railride.run() warns of an impact at a coarse step and of carbody modes
+    the step cannot follow, and refuses a P2 cut-off above half the step
+    rate, before any simulation: the same checks as a scenario's validation.
+    """
+    track = railride.track(length=400)
+    with pytest.warns(railride.RailrideWarning, match=r"railride.run\(\) time_step "
+                      "= 1 ms: an impact on a flexible track rings at hundreds of "
+                      "Hz"), \
+            pytest.raises(railride.InputError, match=r"railride.run\(\) limits "
+                          "p2_cutoff=600 Hz is above half the solver's step rate; "
+                          r"allowed: below 500 Hz \(or a smaller time_step\)"):
+        railride.run(track=track, track_model="lumped", defect=(100, 10),
+                     time_step="1 ms", limits={"p2_cutoff": "600 Hz"})
+    stiff = railride.coach(carbody_bending_frequency="200 Hz")
+    with pytest.warns(railride.RailrideWarning, match=r"railride.run\(\) time_step "
+                      "= 2 ms takes fewer than 4 steps a period of the carbody's "
+                      "bending at 200 Hz"), \
+            pytest.raises(railride.InputError, match="ride metrics need at least"):
+        railride.run(stiff, track, distance="100 m")  # 2.25 s: refused unsimulated
+
+
 def test_a_ramp_the_metrics_would_rate_is_warned_of():
     """railride.run() makes the scenario's ramp check on the track it is given.
 
