@@ -292,8 +292,8 @@ def run(coach: CoachParameters | str | None = None, track: TrackProfile | None =
     check_flats(wheel_defects, params, reach, model.model,
                 "railride.run() track_model", "WheelFlat first_contact")
     check_floor_positions(params, timing["floor_positions"])
-    check_steps(timing["time_step"], params,
-                model.wheelsets_have_mass and (defect is not None or bool(wheel_defects)),
+    impact = defect is not None or bool(wheel_defects)
+    check_steps(timing["time_step"], params, model.wheelsets_have_mass and impact,
                 loading["p2_cutoff"] if defect is not None else None,
                 "railride.run()", "railride.run() limits", stacklevel=3)
     for secondary in secondaries:
