@@ -64,9 +64,19 @@ _NUMBER = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s
 _POWER = re.compile(r"^(?:\^([-+]?\d+(?:\.\d+)?)|([-+]?\d+)|([²³]))")
 
 
+#: The angle symbols: dimensionless in SI, but an angle per second is an
+#: angular frequency, 1/(2 pi) Hz, not a frequency ("60 rad/s" read as 60 Hz).
+_ANGLES = ("rad", "mrad", "deg")
+
+
 def _parse_unit(text: str) -> tuple[float, tuple[int, int, int]]:
     """Scale to SI and dimension of a unit expression such as 'kN s/m'."""
-    scale = 1.0
+    return _parse(text)[:2]
+
+
+def _parse(text: str) -> tuple[float, tuple[int, int, int], float]:
+    """Scale, dimension and the power of the angle symbols of a unit."""
+    scale, angle = 1.0, 0
     dims = [0, 0, 0]
     sign = 1
     rest = text.strip()
@@ -103,9 +113,10 @@ def _parse_unit(text: str) -> tuple[float, tuple[int, int, int]]:
             rest = rest[match.end() :]
         factor, dim = UNIT_SYMBOLS[symbol]
         scale *= factor ** (sign * power)
+        angle += sign * power * (symbol in _ANGLES)
         for i in range(3):
             dims[i] += sign * power * dim[i]
-    return scale, tuple(dims)
+    return scale, tuple(dims), angle
 
 
 def unit_scale(unit: str) -> float:
@@ -156,9 +167,17 @@ def parse_quantity(value, unit: str, name: str = "value") -> float:
         number, unit_text = float(match.group(1)), match.group(2)
         if unit_text:
             try:
-                scale, dims = _parse_unit(unit_text)
+                scale, dims, angle = _parse(unit_text)
             except UnitError as error:
                 raise UnitError(f"{name}: {error}{expected}") from None
+            if dims != (0, 0, 0) and dims == dimension_of(unit) \
+                    and angle != _parse(unit)[2]:
+                # rad/s for Hz (or Hz for rad/s): off by 2 pi if taken as SI
+                what = f"an angular frequency ({value} = " \
+                    f"{number * scale / (2 * math.pi):.6g} Hz; expected Hz)" \
+                    if unit == "Hz" and angle == 1 else \
+                    f"of another kind: its angle differs{expected}"
+                raise UnitError(f"{name}: {value!r} is {what}")
             if dims != dimension_of(unit):
                 gravity = "; g is the gram here: 1 g of acceleration is " \
                     "9.80665 m/s^2" if unit_text.strip() == "g" and \

@@ -221,16 +221,18 @@ def parse_carbody_modes(text: str, name: str = "<text>") -> dict:
                          f"'position [m]' row, found {position_row[0]!r}")
     x_scale = _unit_scale((unit or "").strip(), "m",
                           f"{name}, line {position_line}, column 1 (position)")
-    points = {}
-    for c, (point, _) in enumerate(point_columns, start=6):
-        x = _number(position_row[c - 1],
-                    f"{name}, line {position_line}, column {c} ({point})") * x_scale
-        for other, y in points.items():
-            if abs(x - y) <= 1e-3:
-                raise InputError(f"{name}, line {position_line}, column {c} "
-                                 f"({point}): position {x:g} m is that of {other}; "
-                                 "allowed: distinct positions")
-        points[point] = x
+    points = {point: _number(position_row[c - 1], f"{name}, line {position_line}, "
+                             f"column {c} ({point})") * x_scale
+              for c, (point, _) in enumerate(point_columns, start=6)}
+    columns_of = {point: c for c, (point, _) in enumerate(point_columns, start=6)}
+    ordered = sorted(points, key=lambda p: (points[p], columns_of[p]))
+    for first, second in zip(ordered[:-1], ordered[1:], strict=True):
+        if points[second] - points[first] <= 1e-3:  # neighbours once sorted
+            other, point = sorted((first, second), key=columns_of.get)
+            raise InputError(f"{name}, line {position_line}, column "
+                             f"{columns_of[point]} ({point}): position "
+                             f"{points[point]:g} m is that of {other}; allowed: "
+                             "distinct positions")
     modes, shapes = [], []
     for number, row in rows[2:]:
         row = cells(row, number, "a mode row")

@@ -23,7 +23,9 @@ from railride.units import UnitError, parse_quantity
         ("2.5 m/s^2", "m/s^2", 2.5),
         ("32 t", "kg", 32e3),
         ("5 %", "", 0.05),
-        ("0.8246 rad/m", "1/m", 0.8246),
+        ("0.8246 rad/m", "rad/m", 0.8246),
+        ("60 rad/s", "rad/s", 60.0),
+        ("5 mrad", "rad", 5e-3),
         ("250 ms", "s", 0.25),
         (660e3, "N/m", 660e3),
         (3, "m", 3.0),
@@ -53,6 +55,14 @@ def test_parse(text, unit, si):
         ("inf m", "m", "does not start with a number"),
         (math.nan, "m", "is not finite"),
         ("1 m/s/s", "m/s^2", "more than one '/'"),
+        # an angle per second is an angular frequency: 60 rad/s was read as
+        # 60 Hz, 2 pi times too high
+        ("60 rad/s", "Hz", r"k: '60 rad/s' is an angular frequency \(60 rad/s = "
+                           r"9.5493 Hz; expected Hz\)$"),
+        ("60 deg/s", "Hz", r"\(60 deg/s = 0.166667 Hz; expected Hz\)$"),
+        ("8 Hz", "rad/s", r"'8 Hz' is of another kind: its angle differs \(expected "
+                          r"rad/s\)$"),
+        ("0.8246 rad/m", "1/m", "its angle differs"),
     ],
 )
 def test_errors_name_quantity_and_expected_unit(value, unit, message):

@@ -380,6 +380,12 @@ def _text():
      r"<number>'"),
     (lambda t: t[:3] + ["# static moment = 6000"] + t[3:],
      r"line 4: '# static moment = 6000' cannot be read as the static_moment"),
+    # points within 1 mm: the later column is named, whichever lies ahead
+    (lambda t: t[:4] + [t[4].replace(",0.0", ",9.4995")] + t[5:],
+     r"modes.csv, line 5, column 8 \(centre\): position 9.4995 m is that of front; "
+     r"allowed: distinct positions"),
+    (lambda t: t[:4] + [t[4].replace(",0.0", ",-9.5")] + t[5:],
+     r"line 5, column 8 \(centre\): position -9.5 m is that of rear"),
     # a rigid motion (bounce) as a flexible mode doubled the rms at the centre
     (lambda t: t[:5] + [",".join(t[5].split(",")[:5] + ["1.0", "1.0", "1.0"])],
      r"modes.csv: mode 1 \(8 Hz\) is a rigid motion: its shape at the points is "
