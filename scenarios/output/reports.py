@@ -414,8 +414,10 @@ def loading_lines(run) -> list[str]:
             f"{loading.bump_stop_clearance * 1e3:g} mm" if loading.bump_stop_clearance
             else "no bump-stop clearance set")
     lines += ["", f"Largest primary compression {primary * 1e3:.2f} mm; largest "
-              f"secondary stroke {stroke * 1e3:.1f} mm ({bump}). P1 and P2 are "
-              "read at an isolated rail defect (- without one). Q is "
+              f"secondary stroke {stroke * 1e3:.1f} mm ({bump}), at the output "
+              "samples. Q, P1 and P2 are rated at every solver step "
+              f"({run.response.time_step * 1e3:g} ms), whatever the output step; "
+              "P1 and P2 are read at an isolated rail defect (- without one). Q is "
               "evaluated as EN 14363 does as far as its public descriptions go "
               "(low-pass 20 Hz, 99.85 %); the 20 Hz filter order and the limit "
               "increment are assumptions stated in the scenario.", ""]
