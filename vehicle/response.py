@@ -100,10 +100,21 @@ class VehicleResponse:
         (len(floor_positions), n) [m/s^2].
     wheel_load_steps : numpy.ndarray or None
         Q per wheel at every solver step where the output step is coarser,
-        the last at ``time[-1]``, shape (4, m) [N]: an impact rings faster
-        than an output step may follow, so the track loading is rated from
-        these (:meth:`step_wheel_load`). None where ``wheel_load`` is at
-        every step already, and on the rigid track.
+        from ``wheel_load_steps_start`` to ``time[-1]``, shape (4, m) [N]: an
+        impact rings faster than an output step may follow, so the track
+        loading is rated from these (:meth:`step_wheel_load`). None where
+        ``wheel_load`` is at every step already, and on the rigid track. The
+        steps after the last output time (of a duration not a whole number
+        of output steps; a scenario's always is) are not kept, as the
+        output has none.
+    wheel_load_steps_start : float or None
+        Time of the first of ``wheel_load_steps`` [s].
+
+    Raises
+    ------
+    InputError
+        If ``wheel_load_steps`` does not run from its start to ``time[-1]``
+        at ``time_step`` (an array cut without its times).
     """
 
     time: np.ndarray
@@ -133,6 +144,20 @@ class VehicleResponse:
     floor_positions: tuple = ()
     acceleration_floor: np.ndarray | None = None
     wheel_load_steps: np.ndarray | None = None
+    wheel_load_steps_start: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.wheel_load_steps is None:
+            return
+        first = self.wheel_load_steps_start
+        steps = self.wheel_load_steps.shape[-1]
+        if first is None or round((self.time[-1] - first) / self.time_step) + 1 \
+                != steps:
+            raise InputError(
+                f"wheel_load_steps has {steps} steps from t = {first} s, not every "
+                f"step of {self.time_step:g} s up to the last output time "
+                f"{self.time[-1]:g} s; allowed: a record cut with its start "
+                "(VehicleResponse.after)")
 
     def __repr__(self) -> str:
         """One line: what the series are (the arrays: :meth:`to_pandas`)."""
@@ -171,8 +196,8 @@ class VehicleResponse:
                              "allowed: [track] model = contact or lumped")
         if self.wheel_load_steps is None:
             return self.time, self.wheel_load
-        last = np.round(self.time[-1] / self.time_step)
-        steps = last - np.arange(self.wheel_load_steps.shape[-1])[::-1]
+        first = np.round(self.wheel_load_steps_start / self.time_step)
+        steps = first + np.arange(self.wheel_load_steps.shape[-1])
         return steps * self.time_step, self.wheel_load_steps
 
     @property
@@ -257,7 +282,11 @@ class VehicleResponse:
             value = getattr(self, f.name)
             if f.name == "wheel_load_steps" and value is not None:
                 step_time = self.step_wheel_load()[0]
-                changes[f.name] = value[..., step_time >= t_start - 1e-12]
+                kept = step_time >= t_start - 1e-12
+                changes[f.name] = value[..., kept]
+                changes["wheel_load_steps_start"] = float(step_time[kept][0])
+            elif f.name == "wheel_load_steps_start":
+                continue  # with the record
             elif isinstance(value, np.ndarray):
                 changes[f.name] = value[..., keep]
             else:

@@ -442,7 +442,7 @@ def track_loading_figures(out: Path, runs, defect, p2_rows,
         ax.plot(v, [r["p1"] / 1e3 for r in rows], "s--", label=f"P1, {variant}")
         ax.plot(v, [r["p2"] / 1e3 for r in rows], "o-", label=f"P2, {variant}")
         if any(r["p2_jenkins"] == r["p2_jenkins"] for r in rows):
-            ax.plot(v, [r["p2_jenkins"] / 1e3 for r in rows], "k:",
+            ax.plot(v, [r["p2_jenkins"] / 1e3 for r in rows], "k:x",  # one speed: x
                     label="P2, Jenkins et al. (1974)")
     ax.set_xlabel("speed [km/h]")
     ax.set_ylabel("force per wheel [kN]")

@@ -252,8 +252,8 @@ def check_steps(time_step: float, coach, impact: bool, p2_cutoff: float | None =
             "output_step may be coarser: the wheel loads are rated at every "
             "step)"), stacklevel=stacklevel)
     if p2_cutoff is not None and p2_cutoff >= 0.5 / time_step:
-        raise InputError(f"{limits} p2_cutoff={p2_cutoff:g} Hz is above half the "
-                         "solver's step rate; allowed: below "
+        raise InputError(f"{limits} p2_cutoff={p2_cutoff:g} Hz is not below half "
+                         "the solver's step rate; allowed: below "
                          f"{0.5 / time_step:g} Hz (or a smaller time_step)")
     carbody = carbody_of(coach)
     fast = [(name, mode.frequency) for name, mode in

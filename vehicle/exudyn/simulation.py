@@ -362,6 +362,7 @@ def _collect(model: CoachModel, data: dict, readout: _Readout) -> VehicleRespons
     outputs = wheel_outputs(model, time, bogies, bogie_rates, *wheels)
     if "wheelset0@steps" in data:  # Q at every step: impacts outrun the output
         step_time = data["wheelset0@steps"][0]
+        outputs["wheel_load_steps_start"] = float(step_time[0])
         outputs["wheel_load_steps"] = wheel_loads(
             model, step_time,
             np.array([data[f"wheelset{j}@steps"][1][:, 0] for j in range(4)]),

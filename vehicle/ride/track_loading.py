@@ -235,8 +235,8 @@ def evaluate_track_loading(response, run_in: float = 0.0,
     Raises
     ------
     InputError
-        If the run has no wheel loads (the rigid track) or a cut-off does
-        not fit the output rate.
+        If the run has no wheel loads (the rigid track) or a cut-off is not
+        below half the solver's step rate.
 
     References
     ----------

@@ -146,7 +146,7 @@ def test_run_checks_its_step_as_a_scenario_does():
                       "= 1 ms: an impact on a flexible track rings at hundreds of "
                       "Hz"), \
             pytest.raises(railride.InputError, match=r"railride.run\(\) limits "
-                          "p2_cutoff=600 Hz is above half the solver's step rate; "
+                          "p2_cutoff=600 Hz is not below half the solver's step rate; "
                           r"allowed: below 500 Hz \(or a smaller time_step\)"):
         railride.run(track=track, track_model="lumped", defect=(100, 10),
                      time_step="1 ms", limits={"p2_cutoff": "600 Hz"})

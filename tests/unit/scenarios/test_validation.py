@@ -159,7 +159,7 @@ LOADING = {
     ({"limits": {"bump_stop_clearance": '"-1 mm"'}},
      "bump_stop_clearance=-0.001 m is out of range; allowed: bump_stop_clearance "
      ">= 0 m"),
-    ({"limits": {"p2_cutoff": '"3000 Hz"'}}, "p2_cutoff=3000 Hz is above half the "
+    ({"limits": {"p2_cutoff": '"3000 Hz"'}}, "p2_cutoff=3000 Hz is not below half the "
      "solver's step rate; allowed: below 2000 Hz (or a smaller time_step)"),
     ({"track": {"model": '"elastic"'}}, "[track] model: 'elastic' is not allowed; "
      "allowed: rigid, contact, lumped"),

@@ -40,7 +40,8 @@ def _response(first_step, last_step, load):
         primary_force=np.zeros((4, t.size)),
         wheel_load=np.tile(load(t), (4, 1)), static_wheel_load=(Q0,) * 4,
         wheelset_positions=(11.78, 9.22, -9.22, -11.78),
-        wheel_load_steps=np.tile(load(steps * STEP), (4, 1)))
+        wheel_load_steps=np.tile(load(steps * STEP), (4, 1)),
+        wheel_load_steps_start=steps[0] * STEP)
 
 
 def _spike(t):
@@ -85,10 +86,25 @@ def test_segments_join_and_a_cut_keeps_the_steps_after_it():
     assert whole.to_pandas().shape[0] == whole.time.size
 
 
+def test_a_record_cut_without_its_times_is_refused():
+    """Cutting every array of a response to its first n samples (an idiom of
+    the tests) labelled the record's first steps with the last ones' times
+    and rated Q_max 54.5 kN for 194.9 kN; the record now keeps its start and
+    is checked against the output times."""
+    run = _response(0, 4000, _spike)
+    with pytest.raises(InputError, match="wheel_load_steps has 160 steps from t = "
+                       "0.0 s, not every step of 0.00025 s up to the last output "
+                       "time 0.155 s"):
+        VehicleResponse(**{k: (v[..., :160] if k == "wheel_load_steps" else
+                               v[..., :32] if isinstance(v, np.ndarray) else v)
+                           for k, v in vars(run).items()})
+
+
 def test_a_rigid_track_run_has_no_wheel_loads_to_give():
     run = _response(0, 400, _spike)
     rigid = VehicleResponse(**{**vars(run), "wheel_load": None,
-                               "wheel_load_steps": None, "track_model": "rigid"})
+                               "wheel_load_steps": None, "track_model": "rigid",
+                               "wheel_load_steps_start": None})
     with pytest.raises(InputError, match="the rigid track model computes no "
                        "wheel-rail force; allowed: \\[track\\] model = contact"):
         rigid.step_wheel_load()
