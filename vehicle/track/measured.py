@@ -35,6 +35,7 @@ from .profile import (
     MAX_PROFILE_BYTES,
     TrackProfile,
     check_row_width,
+    header_width,
     is_hdf5,
     length_scale,
 )
@@ -439,7 +440,7 @@ class _Reader:
             columns.append(index)
         self.columns, self.scales = tuple(columns), tuple(scales)
         self.names = (found[0], "height")
-        self.width = len(row)
+        self.width = header_width(row)
 
     def _record(self, row: list[str]) -> tuple[float, float, int]:
         """One data row: chainage [m], height [m] (nan for a dropout), line."""

@@ -399,12 +399,24 @@ def length_scale(unit: str, where: str, example: str) -> float:
         raise InputError(f"{error}; allowed: {example}") from None
 
 
+def header_width(header: list[str]) -> int:
+    """Columns a CSV header names: its cells up to the last one not empty.
+
+    A header ending in a comma names no column after it: counted as one, it
+    let rows of a decimal comma through (``0,-0,533`` read as chainage 0 and
+    height -0, the 0.533 mm lost).
+    """
+    named = [k for k, cell in enumerate(header) if cell.strip()]
+    return named[-1] + 1 if named else 0
+
+
 def check_row_width(path, line: int, row: list[str], width: int) -> None:
     """Refuse a CSV row with more values than its header has columns.
 
     A decimal comma (``1,00,-2,927``) splits each number in two: read as
     columns, it would give other numbers. Empty cells after the last column
-    (a trailing comma) hold no value and pass.
+    (a trailing comma) hold no value and pass. ``width`` is the header's
+    :func:`header_width`.
     """
     if any(cell.strip() for cell in row[width:]):
         raise InputError(f"{path}: line {line}: {len(row)} cells, the header has "
@@ -435,7 +447,7 @@ def _parse_profile(path: Path, handle) -> TrackProfile:
                                     "in brackets, e.g. distance [m], height [mm]")
     values = []
     for line, row in enumerate(reader, start=2):
-        check_row_width(path, line, row, len(raw))
+        check_row_width(path, line, row, header_width(raw))
         try:
             values.append((float(row[columns["distance"]]),
                            float(row[columns["height"]])))

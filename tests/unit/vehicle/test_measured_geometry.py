@@ -7,6 +7,7 @@ import pytest
 
 from railride.errors import InputError
 from railride.vehicle.track import TrackProfile
+from railride.vehicle.track.profile import read_profile_csv
 from railride.vehicle.track.measured import (
     GeometryEvent,
     GeometryPiece,
@@ -462,6 +463,14 @@ def test_a_row_with_more_values_than_the_header_is_refused(tmp_path):
         read_geometry(_write(tmp_path, rows))
     rows[3] = "0.75,0.0012,"  # an empty cell after the last column: no value
     assert read_geometry(_write(tmp_path, rows)).pieces[0].height[3] == 0.0012
+    # a header ending in a comma names no third column: read as one, it let
+    # "0,-0,533" through as chainage 0, height -0 (flat track, without a word)
+    commas = [f"{k},-0,{533 + k}" for k in range(8)]
+    with pytest.raises(InputError, match=r"geometry.csv: line 2: 3 cells, the header "
+                       "has 2"):
+        read_geometry(_write(tmp_path, commas, header="chainage [m],height [mm],"))
+    with pytest.raises(InputError, match=r"line 2: 3 cells, the header has 2"):
+        read_profile_csv(_write(tmp_path, commas, header="distance [m],height [mm],"))
 
 
 def test_blank_lines_and_extra_columns_are_ignored(tmp_path):
