@@ -35,6 +35,7 @@ from ...vehicle.track.defects import (
 from ...vehicle.track.profile import (
     LARGEST_PLAUSIBLE_ANGLE,
     LARGEST_PLAUSIBLE_HEIGHT,
+    SMALLEST_PLAUSIBLE_HEIGHT,
     check_synthesis,
 )
 from ...vehicle.track.spectra import roughness_spectrum
@@ -468,15 +469,27 @@ def _check_plausible_defect(name: str, key: str, size: float, unit: str) -> None
             "number is SI): check the unit"), stacklevel=2)
 
 
-def check_plausible_height(path, chainage: np.ndarray, height: np.ndarray) -> None:
+def check_plausible_height(path, chainage: np.ndarray, height: np.ndarray,
+                           marker: str = "") -> None:
     """Warn where a measured rail height exceeds the plausible [m].
 
     Vertical irregularities are millimetres to centimetres: a height above
     :data:`LARGEST_PLAUSIBLE_HEIGHT` is most likely millimetres read as
-    metres, or a level not detrended. ``chainage`` and ``height`` [m] are
-    the file's samples (nan heights are skipped).
+    metres, a level not detrended, or a missing-value marker read as a
+    height. ``chainage`` and ``height`` [m] are the file's samples (nan
+    heights are skipped); ``marker`` is added to the message where the
+    reader takes missing-value markers.
     """
-    if not np.any(np.abs(height) > LARGEST_PLAUSIBLE_HEIGHT):
+    largest = float(np.nanmax(np.abs(height))) if np.any(np.isfinite(height)) \
+        else 0.0
+    if 0.0 < largest < SMALLEST_PLAUSIBLE_HEIGHT:
+        warnings.warn(
+            f"{path}: the profile's largest height is {largest * 1e6:.3g} um; a "
+            "rail's level varies by millimetres even on good track: check the "
+            "unit (heights in m; metres under a header in mm?)", RailrideWarning,
+            stacklevel=2)
+        return
+    if largest <= LARGEST_PLAUSIBLE_HEIGHT:
         return
     peak = int(np.nanargmax(np.abs(height)))
     level = float(np.nanmedian(height))
@@ -496,7 +509,7 @@ def check_plausible_height(path, chainage: np.ndarray, height: np.ndarray) -> No
         f"{path}: the profile reaches {height[peak]:g} m at {chainage[peak]:g} m; "
         "vertical irregularities are millimetres to centimetres: check the unit "
         "(heights in m) and that it holds the level's irregularity, not absolute "
-        "levels", RailrideWarning, stacklevel=2)
+        f"levels{marker}", RailrideWarning, stacklevel=2)
 
 
 #: The [track] keys of a synthesis only, refused beside a measured profile_file.

@@ -298,4 +298,8 @@ LINE = {
     "backwards": Field("error", kind=str, choices=("error", "drop", "split"),
                        doc="measured geometry: chainage going back refused, its "
                        "samples dropped, or a new piece started"),
+    "missing_values": Field([], unit="", many=True,
+                            doc="measured geometry: heights that mark a missing "
+                            "sample (e.g. [-999, -32768]), in the file's height "
+                            "unit: read as dropouts"),
 }

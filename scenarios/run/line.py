@@ -287,7 +287,7 @@ def _check_unused(values: Mapping) -> None:
 #: [line] keys that only a synthesised line applies, and those that only a
 #: measured one does: set on the other, they are refused.
 _SYNTHESISED_ONLY = ("stretch_length", "stretch_scales", "blend_length")
-_MEASURED_ONLY = ("max_gap", "on_gap", "repeated", "backwards")
+_MEASURED_ONLY = ("max_gap", "on_gap", "repeated", "backwards", "missing_values")
 
 
 def _check_applied(values: Mapping, measured: bool) -> None:
@@ -404,10 +404,13 @@ def line_pieces(scenario: Scenario, profiles: bool = True, warn: bool = True):
     from ...vehicle.track.line import WindowedProfile
 
     geometry = _geometry((path, file_digest(path)[0], line["max_gap"], line["on_gap"],
-                          line["repeated"], line["backwards"]), warn)
+                          line["repeated"], line["backwards"],
+                          tuple(line["missing_values"])), warn)
     if geometry.pieces and warn:
         worst = max(geometry.pieces, key=lambda p: float(np.max(np.abs(p.height))))
-        check_plausible_height(path, worst.chainage, worst.height)
+        check_plausible_height(path, worst.chainage, worst.height,
+                               "; a missing-value marker (-999, -32768) is read as "
+                               "a dropout with [line] missing_values")
     pieces, left = [], run["distance"]
     rated = point.speed * (run["run_in"] + 5.0) + PROFILE_MARGIN
     events = list(geometry.events)
@@ -461,7 +464,8 @@ def _geometry(key: tuple, warn: bool):
     A 500 km CSV took 4.9 s to read, and was read by the validation and
     again by the run. ``key`` is (path, SHA-256 of the file's content
     (:func:`~..config.inputs.file_digest`, as measured profiles are kept),
-    max_gap, on_gap, repeated, backwards), never a time stamp: a file
+    max_gap, on_gap, repeated, backwards, missing_values), never a time
+    stamp: a file
     replaced by another of the same size and time (``cp -p``) is read
     again. The pieces' heights are read-only, so the one reading is shared
     safely; the last one is kept. A kept reading says again, with ``warn``,
@@ -475,9 +479,10 @@ def _geometry(key: tuple, warn: bool):
         for message in kept.warnings if warn else ():
             warnings.warn(message, RailrideWarning, stacklevel=3)
         return kept
-    path, _, max_gap, on_gap, repeated, backwards = key
+    path, _, max_gap, on_gap, repeated, backwards, missing = key
     geometry = read_geometry(path, spacing=None, max_gap=max_gap, on_gap=on_gap,
-                             repeated=repeated, backwards=backwards)
+                             repeated=repeated, backwards=backwards,
+                             missing_values=missing)
     with _KEPT_LOCK:
         _KEPT_GEOMETRY.clear()
         _KEPT_GEOMETRY[key] = geometry

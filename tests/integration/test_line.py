@@ -10,6 +10,7 @@ pieces against the gap written into the file.
 """
 
 import csv
+import warnings
 
 import numpy as np
 import pytest
@@ -203,8 +204,46 @@ def test_heights_beyond_the_plausible_are_warned_about(tmp_path):
     scenario = railride.load_scenario(line_file(
         tmp_path, distance="3 km", track=f'profile_file = "{path.name}"'))
     with pytest.warns(railride.RailrideWarning, match=r"geometry.csv: the profile "
-                      r"reaches -?\d+(\.\d+)? m at 1\d+(\.\d+)? m; .*check the unit"):
+                      r"reaches -?\d+(\.\d+)? m at 1\d+(\.\d+)? m; .*check the unit"
+                      r".*a missing-value marker \(-999, -32768\) is read as a "
+                      r"dropout with \[line\] missing_values"):
         scenario.validate()
+
+
+def test_heights_too_small_to_be_a_rail_are_warned_about(tmp_path):
+    """Metres under a header in millimetres (a largest height of 9 um) rated
+    every point "very comfortable" without a word."""
+    path = _geometry_file(tmp_path, gap=0.0)
+    path.write_text(path.read_text().replace("height [mm]", "height [um]", 1))
+    scenario = railride.load_scenario(line_file(
+        tmp_path, distance="3 km", track=f'profile_file = "{path.name}"'))
+    with pytest.warns(railride.RailrideWarning, match=r"geometry.csv: the profile's "
+                      r"largest height is \d+(\.\d+)? um; a rail's level varies by "
+                      "millimetres even on good track: check the unit"):
+        scenario.validate()
+
+
+def test_missing_value_markers_are_dropouts_of_a_line(tmp_path):
+    """Eight rows of -999 (mm) were rated as heights: a line rms of 2736 m/s^2
+    and the hot spots on them, with only a warning. Given as missing_values
+    they are a dropout, bridged and reported."""
+    path = _geometry_file(tmp_path, gap=0.0)
+    lines = path.read_text().splitlines()
+    for k in range(4001, 4009):  # 1 m at 13 km: within max_gap
+        lines[k] = lines[k].split(",")[0] + ",-999"
+    path.write_text("\n".join(lines) + "\n")
+    track = f'profile_file = "{path.name}"'
+    with pytest.warns(railride.RailrideWarning, match="reaches -0.999 m"):
+        railride.load_scenario(line_file(tmp_path, distance="3 km",
+                                         track=track)).validate()
+    scenario = railride.load_scenario(line_file(
+        tmp_path, distance="3 km", track=track, line="missing_values = [-999]"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert "1 line of 3.0 km" in scenario.validate()
+    events = line_run.line_pieces(scenario, warn=False)[1]
+    assert [(e.kind, e.action) for e in events] == [("nan", "interpolated")]
+    assert events[0].chainage == pytest.approx(13000.0, abs=0.3)
 
 
 def test_keys_one_kind_of_line_does_not_apply_are_refused(tmp_path):
@@ -235,8 +274,10 @@ def test_keys_one_kind_of_line_does_not_apply_are_refused(tmp_path):
                        "measured profile_file is run as recorded; allowed: leave "
                        "them out"):
         railride.load_scenario(graded).validate()
-    repaired = line_file(tmp_path, line='max_gap = "2 m"\non_gap = "split"')
-    with pytest.raises(railride.InputError, match=r"\[line\] max_gap, on_gap repair "
+    repaired = line_file(tmp_path, line='max_gap = "2 m"\non_gap = "split"\n'
+                                        'missing_values = [-999]')
+    with pytest.raises(railride.InputError, match=r"\[line\] max_gap, on_gap, "
+                       r"missing_values repair "
                        "a measured profile_file; this line is synthesised"):
         railride.load_scenario(repaired).validate()
 

@@ -288,11 +288,23 @@ class _Options:
     repeated: str
     backwards: str
     chunk_rows: int
+    missing_values: tuple = ()
 
 
 def _check_options(spacing, max_gap, on_gap, repeated, backwards,
-                   chunk_rows) -> _Options:
+                   chunk_rows, missing_values=()) -> _Options:
     """The options of :func:`read_geometry`, checked (lengths [m])."""
+    rule = "numbers in the file's height unit, e.g. [-999, -32768]"
+    if isinstance(missing_values, str | bytes) or not hasattr(missing_values,
+                                                              "__iter__"):
+        raise InputError(f"missing_values={missing_values!r} is invalid; allowed: "
+                         + rule)
+    missing = tuple(missing_values)
+    for value in missing:
+        if isinstance(value, bool) or not isinstance(value, int | float | np.number) \
+                or not math.isfinite(value):
+            raise InputError(f"missing_values holds {value!r}; allowed: finite {rule}"
+                             " (an empty or nan height is a dropout already)")
     on_gap = _choice("on_gap", on_gap, _ON_GAP)
     repeated = _choice("repeated", repeated, _REPEATED)
     backwards = _choice("backwards", backwards, _BACKWARDS)
@@ -310,7 +322,8 @@ def _check_options(spacing, max_gap, on_gap, repeated, backwards,
             or chunk_rows < 1):
         raise InputError(f"chunk_rows={chunk_rows!r} is invalid; allowed: a whole "
                          "number >= 1")
-    return _Options(spacing, gap, on_gap, repeated, backwards, int(chunk_rows))
+    return _Options(spacing, gap, on_gap, repeated, backwards, int(chunk_rows),
+                    tuple(float(v) for v in missing))
 
 
 class _Piece:
@@ -458,6 +471,8 @@ class _Reader:
             height = float(cell)
         except ValueError:
             height = math.inf
+        if height in self.options.missing_values:  # the file's missing marker
+            return chainage * cs, math.nan, self.line
         if not math.isfinite(height):
             self._bad(row, 1)
         return chainage * cs, height * hs, self.line
@@ -556,7 +571,10 @@ class _Reader:
         for start in range(0, chainage.shape[0], size):
             try:
                 c = np.asarray(chainage[start:start + size], dtype=float) * scales[0]
-                z = np.asarray(height[start:start + size], dtype=float) * scales[1]
+                z = np.asarray(height[start:start + size], dtype=float)
+                if self.options.missing_values:  # the file's missing markers
+                    z[np.isin(z, self.options.missing_values)] = np.nan
+                z = z * scales[1]
             except OSError as error:  # a chunk that fails its checksum
                 raise InputError(f"{self.path}: rows {start + 1} to "
                                  f"{min(start + size, chainage.shape[0])} cannot be "
@@ -771,7 +789,8 @@ class _Reader:
 def read_geometry(path: str | Path, spacing=None, max_gap="5 m",
                   on_gap: str = "interpolate", repeated: str = "average",
                   backwards: str = "error", chunk_rows: int = 100_000,
-                  max_bytes: int = MAX_PROFILE_BYTES) -> MeasuredGeometry:
+                  max_bytes: int = MAX_PROFILE_BYTES,
+                  missing_values=()) -> MeasuredGeometry:
     """The measured geometry of a line from a CSV or HDF5 file, read in chunks.
 
     A CSV file's header names the columns "chainage" (or "distance") and
@@ -837,6 +856,11 @@ def read_geometry(path: str | Path, spacing=None, max_gap="5 m",
         Rows processed at a time, >= 1 [-].
     max_bytes : int
         Largest file read [bytes] (see :data:`~.profile.MAX_PROFILE_BYTES`).
+    missing_values : sequence of float
+        Heights the file writes for a missing sample (a recording system's
+        -999, an int16 store's -32768), in the file's height unit: read as
+        dropouts, as an empty or nan height is. Read as heights, a few rows
+        of -999 mm had rated 55 000 m/s^2 and topped the hot spots.
 
     Returns
     -------
@@ -859,7 +883,7 @@ def read_geometry(path: str | Path, spacing=None, max_gap="5 m",
         names the file.
     """
     options = _check_options(spacing, max_gap, on_gap, repeated, backwards,
-                             chunk_rows)
+                             chunk_rows, missing_values)
     path = check_input_file(path, "track geometry", _ALLOWED_FILE, max_bytes)
     reader = _Reader(path, options)
     try:

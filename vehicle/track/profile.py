@@ -28,7 +28,8 @@ from .spectra import DEFAULT_BAND, TrackSpectrum, check_band, track_spectrum
 
 __all__ = ["TrackProfile", "synthesise", "check_synthesis", "read_profile_csv",
            "check_profile_file", "cosine_dip", "check_defect", "MAX_PROFILE_BYTES",
-           "LARGEST_PLAUSIBLE_HEIGHT", "LARGEST_PLAUSIBLE_ANGLE"]
+           "LARGEST_PLAUSIBLE_HEIGHT", "SMALLEST_PLAUSIBLE_HEIGHT",
+           "LARGEST_PLAUSIBLE_ANGLE"]
 
 
 @dataclass(frozen=True)
@@ -464,6 +465,12 @@ def _parse_profile(path: Path, handle) -> TrackProfile:
 #: height) is warned about as a likely unit slip [m]: vertical
 #: irregularities are millimetres to centimetres.
 LARGEST_PLAUSIBLE_HEIGHT = 0.1
+#: Below this the largest height of a whole measured profile is warned about
+#: [m]: a rail's level varies by millimetres even on good track (ORE B176
+#: low level, synthesised over 3-150 m: 2.9 mm rms), so metres under a
+#: header in millimetres (a largest height of 9 um) rated every point "very
+#: comfortable" without a word.
+SMALLEST_PLAUSIBLE_HEIGHT = 1e-4
 #: Above this a dipped joint's total angle 2 alpha is warned about [rad]:
 #: the angles of worn joints are a few mrad (Jenkins et al. 1974 tested up
 #: to about 20 mrad).

@@ -7,13 +7,13 @@ import pytest
 
 from railride.errors import InputError
 from railride.vehicle.track import TrackProfile
-from railride.vehicle.track.profile import read_profile_csv
 from railride.vehicle.track.measured import (
     GeometryEvent,
     GeometryPiece,
     MeasuredGeometry,
     read_geometry,
 )
+from railride.vehicle.track.profile import read_profile_csv
 
 
 def _height(s):
@@ -125,6 +125,34 @@ def test_nan_run_is_bridged_like_a_gap(tmp_path):
     np.testing.assert_allclose(piece.height[inside],
                                _straight(s[inside], rows[40], rows[45]),
                                rtol=0, atol=1e-15)
+
+
+def test_missing_value_markers_are_dropouts(tmp_path):
+    """Read as heights, eight rows of -999 (mm) rated 55 000 m/s^2 and topped
+    a line's hot spots; given as missing_values they are a dropout, bridged
+    as an empty height is, in CSV and in HDF5 (an int16 store's -32768)."""
+    rows = [(s, -999.0 if 10.0 < s < 11.25 else z) for s, z in _samples(0.0, 20.0)]
+    plain = read_geometry(_write(tmp_path, _with_dropout(10.0, 11.25)))
+    marked = read_geometry(_write(tmp_path, rows), missing_values=[-999])
+    assert marked.pieces == plain.pieces and marked.events == plain.events
+    assert read_geometry(_write(tmp_path, rows)).pieces[0].height.min() == -999.0
+    h5py = pytest.importorskip("h5py")
+    path = tmp_path / "int16.h5"
+    counts = np.array([-32768 if 10.0 < s < 11.25 else round(z * 1e6)
+                       for s, z in _samples(0.0, 20.0)], dtype=np.int16)
+    with h5py.File(path, "w") as file:
+        file["chainage"] = [s for s, _ in _samples(0.0, 20.0)]
+        file["height"] = counts
+        file["height"].attrs["unit"] = "um"
+    (piece,) = read_geometry(path, missing_values=(-32768,)).pieces
+    assert np.all(np.abs(piece.height) < 0.01)
+    assert [e.kind for e in read_geometry(path, missing_values=(-32768,)).events] \
+        == ["nan"]
+    for bad, message in (("-999", "missing_values='-999' is invalid"),
+                         ([math.nan], "missing_values holds nan; allowed: finite"),
+                         ([True], "missing_values holds True")):
+        with pytest.raises(InputError, match=message):
+            read_geometry(path, missing_values=bad)
 
 
 @pytest.mark.parametrize("options", [{"max_gap": "1 m"}, {"on_gap": "split"},
