@@ -56,6 +56,8 @@ CHAINAGE_RESOLUTION = 1e-3
 MIN_PIECE_SAMPLES = 4
 #: Rows whose median chainage step is the spacing when none is given [-].
 SPACING_ROWS = 10_000
+#: Gaps that warn of a changed spacing (with at least 5 % of the samples).
+MANY_GAPS = 100
 
 _TOL = CHAINAGE_TOLERANCE
 _ALLOWED_FILE = ("a CSV file with columns chainage [m], height [m], or an HDF5 "
@@ -491,7 +493,14 @@ class _Reader:
                          f"a number; allowed: {rule}")
 
     def _estimate_spacing(self, head: list) -> float:
-        """The median positive chainage step of the first rows [m]."""
+        """The recording's spacing: the median step of the commonest steps [m].
+
+        The positive steps of the first rows are grouped by size (within 5 %
+        of each other); the median of the largest group (the finer of two
+        alike) is the spacing. A recording of one spacing with jitter gives
+        its median step; one of 0.25 m and then 0.5 m had been resampled at
+        0.375 m, a step it holds nowhere.
+        """
         if not head:
             raise InputError(f"{self.path}: no samples after the header; allowed: "
                              f"{_ALLOWED_FILE}")
@@ -504,8 +513,12 @@ class _Reader:
                              f"first {len(head)} rows (a recording made running "
                              "backwards?), so its spacing cannot be told; allowed: "
                              "increasing chainage (reverse the rows)")
-        steps = steps[steps > _TOL]
-        return float(f"{np.median(steps):.10g}")
+        steps = np.sort(steps[steps > _TOL])
+        # groups: a new one wherever a step exceeds the one before by 5 %
+        starts = np.flatnonzero(np.r_[True, steps[1:] > 1.05 * steps[:-1]])
+        sizes = np.diff(np.r_[starts, steps.size])
+        group = int(np.argmax(sizes))  # the first (finest) of the largest
+        return float(f"{np.median(steps[starts[group]:starts[group] + sizes[group]]):.10g}")
 
     def hdf5_records(self, file):
         """(chainage [m], height [m] or nan, row) of every row of an HDF5 file.
@@ -616,9 +629,32 @@ class _Reader:
             if final:
                 break
         self._finish()
+        self._check_regular()
         return MeasuredGeometry(self.path, tuple(self.pieces), tuple(
             sorted(self.events, key=lambda e: (e.chainage, e.line))),
             tuple(self.warned))
+
+    def _check_regular(self) -> None:
+        """Warn where most samples came as gaps: the recording's spacing changes.
+
+        Each step beyond 1.5 spacings is a gap, bridged or split as the
+        options say; a recording that changes to a coarser spacing makes
+        every one of its steps one (2000 events for a km at 0.5 m after one
+        at 0.25 m), which the events list without saying why.
+        """
+        gaps = [e for e in self.events if e.kind == "gap" and e.length > 0]
+        if len(gaps) < max(MANY_GAPS, 0.05 * self.good):
+            return
+        lengths = np.array([e.length for e in gaps])
+        common = float(np.median(lengths))
+        self.warned.append(
+            f"{self.path}: {len(gaps)} gaps in {self.good} good samples (median "
+            f"{common:.6g} m), from line {gaps[0].line} on: the recording's spacing "
+            f"changes; it is read at {self.spacing:.6g} m (the commonest step of "
+            "its first rows) and each coarser step is a gap, bridged or split as "
+            "max_gap says: resample the file to one spacing, or split it where "
+            "the spacing changes (read_geometry also takes a spacing)")
+        warnings.warn(self.warned[-1], RailrideWarning, stacklevel=4)
 
     # -- processing --------------------------------------------------------
 

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from railride.errors import InputError
+from railride.errors import InputError, RailrideWarning
 from railride.vehicle.track import TrackProfile
 from railride.vehicle.track.measured import (
     GeometryEvent,
@@ -125,6 +125,34 @@ def test_nan_run_is_bridged_like_a_gap(tmp_path):
     np.testing.assert_allclose(piece.height[inside],
                                _straight(s[inside], rows[40], rows[45]),
                                rtol=0, atol=1e-15)
+
+
+def test_a_recording_whose_spacing_changes(tmp_path):
+    """1 km at 0.25 m then 0.5 m had been resampled at 0.375 m (the median
+    step, held nowhere); the commonest step is taken. The other way round
+    each 0.5 m step is a gap (2000 events): warned of once, saying why."""
+    def rows(*stretches):
+        out, c = [], 0.0
+        for count, step in stretches:
+            for _ in range(count):
+                out.append((c, 1e-3 * math.sin(c / 7.0)))
+                c += step
+        return out
+
+    finer_first = rows((5000, 0.25), (5000, 0.5))
+    geometry = read_geometry(_write(tmp_path, rows((4000, 0.25), (6000, 0.5))))
+    assert geometry.pieces[0].spacing == 0.5 and not geometry.events
+    with pytest.warns(RailrideWarning, match=r"geometry.csv: 4999 gaps in 10000 "
+                      r"good samples \(median 0.5 m\), from line 5003 on: the "
+                      r"recording's spacing changes; it is read at 0.25 m"):
+        geometry = read_geometry(_write(tmp_path, finer_first))
+    assert geometry.pieces[0].spacing == 0.25
+    assert {(e.kind, e.action) for e in geometry.events} == {("gap", "interpolated")}
+    assert geometry.warnings  # a kept reading says it again
+    # with jitter, one spacing: its median step, no warning
+    jitter = [(k * 0.25 + 0.01 * math.sin(k), 0.0) for k in range(2000)]
+    assert read_geometry(_write(tmp_path, jitter)).pieces[0].spacing == \
+        pytest.approx(0.25, abs=2e-4)
 
 
 def test_missing_value_markers_are_dropouts(tmp_path):
