@@ -518,7 +518,8 @@ class _Reader:
         starts = np.flatnonzero(np.r_[True, steps[1:] > 1.05 * steps[:-1]])
         sizes = np.diff(np.r_[starts, steps.size])
         group = int(np.argmax(sizes))  # the first (finest) of the largest
-        return float(f"{np.median(steps[starts[group]:starts[group] + sizes[group]]):.10g}")
+        first = starts[group]
+        return float(f"{np.median(steps[first:first + sizes[group]]):.10g}")
 
     def hdf5_records(self, file):
         """(chainage [m], height [m] or nan, row) of every row of an HDF5 file.
