@@ -54,7 +54,7 @@ CHAINAGE_TOLERANCE = 1e-6
 CHAINAGE_RESOLUTION = 1e-3
 #: Fewest samples of a piece kept; a shorter one is dropped [-].
 MIN_PIECE_SAMPLES = 4
-#: Rows whose median chainage step is the spacing when none is given [-].
+#: Rows whose commonest chainage step is the spacing when none is given [-].
 SPACING_ROWS = 10_000
 #: Gaps that warn of a changed spacing (with at least 5 % of the samples).
 MANY_GAPS = 100
@@ -877,10 +877,11 @@ def read_geometry(path: str | Path, spacing=None, max_gap="5 m",
         The CSV or HDF5 file.
     spacing : float or str, optional
         Sample spacing of the pieces, > 0 [m] ("0.25 m"); by default the
-        median chainage step of the first 10 000 rows (whatever
-        ``chunk_rows``), rounded to 10 significant digits. Steps up to 1.5
-        spacings are regular: a finer spacing than the recording's makes
-        every step a gap.
+        median of the commonest chainage steps (grouped within 5 %) of the
+        first 10 000 rows (whatever ``chunk_rows``), rounded to 10
+        significant digits. Steps up to 1.5 spacings are regular: a finer
+        spacing than the recording's makes every step a gap (warned of where
+        they are many: a recording whose spacing changes).
     max_gap : float or str
         Longest gap or dropout bridged, >= 0 [m] ("5 m").
     on_gap : str
