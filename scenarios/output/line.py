@@ -90,7 +90,7 @@ def write_line(out: Path, scenario, survey) -> None:
     write_json(out / "metrics.json", {
         "totals": survey.totals, "limits": survey.limits,
         "speed": survey.speed, "variant": survey.variant,
-        "pieces": survey.pieces,
+        "pieces": survey.pieces, "profile_spacing": survey.spacing,
         # the first few in full; every one counted, and listed in the CSV
         "events": [e.describe() for e in survey.events[:EVENTS_LISTED]],
         "events_total": len(repairs),
@@ -106,7 +106,8 @@ def write_line(out: Path, scenario, survey) -> None:
         "wall_time": survey.wall_time, "simulation_time": survey.simulation_time,
         "files": survey.files,
         "units": {"totals": "rms, max: m/s^2; n_mvz: -; duration: s",
-                  "pieces": "m", "events_total": "-", "events_by_kind": "-",
+                  "pieces": "m", "profile_spacing": "m",
+                  "events_total": "-", "events_by_kind": "-",
                   "wall_time": "s", "simulation_time": "s",
                   "files": "bytes", "speed": "m/s"}})
     line_report(out, scenario, survey, figures, tables)
@@ -490,7 +491,8 @@ def line_report(out: Path, scenario, survey, figures: list[str],
         scenario.section("scenario")["description"].strip(),
         "",
         f"- line: {km:.1f} km in {len(survey.pieces)} piece(s) "
-        + ", ".join(f"{a / 1e3:.3f}-{b / 1e3:.3f} km" for a, b in survey.pieces),
+        + ", ".join(f"{a / 1e3:.3f}-{b / 1e3:.3f} km" for a, b in survey.pieces)
+        + f"; the rail sampled every {survey.spacing:g} m",
         f"- speed: {survey.speed * 3.6:.1f} km/h, {survey.variant} secondary",
         f"- rated: {t['duration']:.0f} s after the run-in of each piece, "
         f"{len(survey.sections)} sections of "

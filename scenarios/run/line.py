@@ -21,6 +21,7 @@ import math
 import threading
 import time
 import warnings
+from collections import Counter
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -133,6 +134,10 @@ class LineSurvey:
         Secondary suspension variant.
     limits : dict
         The carbody limits held against [m/s^2].
+    spacing : float
+        Sample spacing of the rail the coach ran on [m]: a measured
+        geometry's resampling (the commonest step of its recording), or the
+        synthesised track's.
     wall_time, simulation_time : float
         Wall time of the run up to its tables, and of its segments' solves [s].
     folder : pathlib.Path or None
@@ -150,6 +155,7 @@ class LineSurvey:
     speed: float
     variant: str
     limits: dict
+    spacing: float = math.nan
     wall_time: float = 0.0
     simulation_time: float = 0.0
     folder: Path | None = None
@@ -225,7 +231,7 @@ def check_line(scenario: Scenario, max_memory: int, results=None) -> str:
                          "[track] ramp_length", "[run] run_in", stacklevel=5)
         if not measured:
             _check_plausible_grading(track, line, points[0].spectrum)
-        found, _ = line_pieces(scenario, profiles=False)
+        found, events = line_pieces(scenario, profiles=False)
         pieces = [piece.distance for piece in found]
         for piece in found:
             if measured:
@@ -253,8 +259,15 @@ def check_line(scenario: Scenario, max_memory: int, results=None) -> str:
                     max_memory, results, "the line",
                     "shorten [line] segment (memory is held per segment), raise "
                     "the output_step or a profile's spacing")
-    return (f"1 line of {total / 1e3:.1f} km in {len(pieces)} piece(s), "
+    said = (f"1 line of {total / 1e3:.1f} km in {len(pieces)} piece(s), "
             f"{math.ceil(duration / line['segment'])} segment(s)")
+    if not measured:
+        return said
+    repairs = Counter(f"{e.kind} {e.action}" for e in events)
+    return (f"{said}; the geometry resampled every {spacing:g} m, "
+            + (", ".join(f"{n} {what}" for what, n in repairs.most_common())
+               + " (geometry_repairs.csv after the run)" if repairs else
+               "nothing repaired"))
 
 
 #: Keys a line run does not apply, and their defaults: set, they are refused
@@ -556,7 +569,8 @@ def _survey(scenario: Scenario, out: Path, progress: bool) -> LineSurvey:
                 "segment [s]": line["segment"],
                 **({} if point.spectrum == MEASURED else {"spectrum": point.spectrum,
                                                           "seed": point.seed}),
-                "profile": "; ".join(p.profile.description for p in pieces)}
+                "profile": "; ".join(p.profile.description for p in pieces),
+                "profile_spacing [m]": pieces[0].profile.spacing}
     store = None
     csv_file = None
     last_time = None  # end of the last segment stored [s]
@@ -627,7 +641,8 @@ def _survey(scenario: Scenario, out: Path, progress: bool) -> LineSurvey:
     store.close(complete=True)
     survey = LineSurvey(rows, totals, _hot_spots(rows, line["hot_spots"]), comfort,
                         events, [(p.chainage, p.chainage + p.distance) for p in pieces],
-                        point.speed, point.variant, dict(limits))
+                        point.speed, point.variant, dict(limits),
+                        pieces[0].profile.spacing)
     survey.simulation_time = simulated
     return survey
 
