@@ -256,6 +256,10 @@ def read_timeseries(path, columns=None, allow_incomplete: bool = False):
     except FileNotFoundError:
         raise InputError(f"{path}: no such time series file") from None
     except OSError as error:
+        if "unable to lock file" in str(error):  # HDF5's lock, not damage
+            raise InputError(f"{path}: in use: a process writing it holds its lock "
+                             "(a line run still going?); allowed: a file no "
+                             "process is writing") from None
         raise InputError(f"{path}: not a readable HDF5 file (truncated or corrupt: "
                          f"{_first_line(error)})") from None
     try:

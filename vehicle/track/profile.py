@@ -385,8 +385,18 @@ def is_hdf5(path: Path) -> bool:
         return raw.read(len(HDF5_SIGNATURE)) == HDF5_SIGNATURE
 
 
+#: Length units spelt out, as NetCDF-CF and many loggers write them.
+_SPELT_LENGTHS = {f"{prefix}{stem}{plural}": symbol
+                  for prefix, symbol in (("", "m"), ("milli", "mm"),
+                                         ("centi", "cm"), ("kilo", "km"),
+                                         ("micro", "um"))
+                  for stem in ("meter", "metre") for plural in ("", "s")}
+
+
 def length_scale(unit: str, where: str, example: str) -> float:
     """Metres in one ``unit`` of a file's column [m].
+
+    ``unit`` is a symbol ("mm") or spelt out ("millimetres", "meter").
 
     Raises
     ------
@@ -394,6 +404,7 @@ def length_scale(unit: str, where: str, example: str) -> float:
         Naming ``where`` and, as allowed, ``example``, for a unit that is
         unknown or not a length.
     """
+    unit = _SPELT_LENGTHS.get(unit.strip().lower(), unit)
     try:
         return parse_quantity(f"1 {unit}", "m", where)
     except UnitError as error:

@@ -95,6 +95,31 @@ def test_a_truncated_file_is_refused(tmp_path):
         read_timeseries(path)
 
 
+def test_a_file_another_process_writes_is_said_in_use(tmp_path):
+    """Read while its run went on, the file was called truncated or corrupt
+    (HDF5's lock); it is only in use."""
+    import os
+    import subprocess
+    import sys
+
+    if os.environ.get("HDF5_USE_FILE_LOCKING", "").upper() == "FALSE":
+        pytest.skip("HDF5 file locking is off here")
+    path = tmp_path / "t.h5"
+    _write(path)
+    holder = subprocess.Popen(
+        [sys.executable, "-c", "import sys, h5py; f = h5py.File(sys.argv[1], 'a'); "
+         "print('open', flush=True); sys.stdin.read()", str(path)],
+        stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "open"
+        with pytest.raises(InputError, match="t.h5: in use: a process writing it "
+                           "holds its lock"):
+            read_timeseries(path)
+    finally:
+        holder.communicate("")
+    assert read_timeseries(path).shape[0] == 15000  # released: read
+
+
 def test_a_corrupt_chunk_fails_its_checksum(tmp_path):
     path = tmp_path / "t.h5"
     _write(path)

@@ -581,6 +581,10 @@ def test_an_hdf5_files_units_are_converted(tmp_path):
     assert b.start == pytest.approx(a.start, abs=1e-12)
     assert b.spacing == a.spacing == 0.25
     np.testing.assert_allclose(b.height, a.height, rtol=1e-12, atol=1e-18)
+    spelt = read_geometry(_write_hdf5(tmp_path, rows, name="cf.h5",
+                                      units=("kilometres", "Millimeter"),
+                                      scales=(1e-3, 1e3)))  # as CF writes them
+    assert spelt.pieces == other.pieces
     named = tmp_path / "named.csv"  # told by its signature, not its name
     named.write_bytes((tmp_path / "km.h5").read_bytes())
     assert read_geometry(named).pieces == other.pieces
