@@ -237,7 +237,8 @@ def read_timeseries(path, columns=None, allow_incomplete: bool = False):
     -------
     pandas.DataFrame
         Columns named "quantity [unit]", indexed by "time [s]"; the run's
-        metadata in ``DataFrame.attrs``.
+        metadata in ``DataFrame.attrs``, with "complete" (False for a file
+        read with ``allow_incomplete``) and "interrupted_at [s]".
 
     Raises
     ------
@@ -338,4 +339,9 @@ def _read(handle, path: Path, columns, allow_incomplete: bool) -> tuple[dict, di
     metadata = json.loads(attrs["metadata"])
     if not isinstance(metadata, dict):
         raise InputError(f"{path}: corrupt time series file (its metadata)")
+    # what it is, beside what it was run with: a DataFrame read with
+    # allow_incomplete carries it
+    metadata["complete"] = bool(attrs["complete"])
+    if not attrs["complete"] and attrs.get("interrupted_at") is not None:
+        metadata["interrupted_at [s]"] = float(attrs["interrupted_at"])
     return out, metadata

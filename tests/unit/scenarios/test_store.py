@@ -38,7 +38,7 @@ def test_round_trip_with_units_and_metadata(tmp_path):
     np.testing.assert_array_equal(table.index.to_numpy(), t)
     np.testing.assert_array_equal(table["filtered_centre [m/s^2]"], a)  # float64
     np.testing.assert_allclose(table["acceleration_centre [m/s^2]"], a, rtol=1e-7)
-    assert table.attrs == {"scenario": "s", "speed [m/s]": 44.4}
+    assert table.attrs == {"scenario": "s", "speed [m/s]": 44.4, "complete": True}
     # a column asked for as the DataFrame names it, or by its quantity alone
     for columns in (["filtered_centre [m/s^2]"], "filtered_centre"):
         one = read_timeseries(path, columns)
@@ -83,7 +83,12 @@ def test_an_incomplete_file_says_so(tmp_path):
                        "after 10000 samples"):
         read_timeseries(path)
     with pytest.warns(railride.RailrideWarning):
-        assert len(read_timeseries(path, allow_incomplete=True)) == 10000
+        table = read_timeseries(path, allow_incomplete=True)
+    assert len(table) == 10000  # and the table says what it is
+    assert table.attrs["complete"] is False
+    assert table.attrs["interrupted_at [s]"] == pytest.approx(39.996)
+    _write(path.with_name("c.h5"))
+    assert read_timeseries(path.with_name("c.h5")).attrs["complete"] is True
 
 
 def test_a_truncated_file_is_refused(tmp_path):
