@@ -470,7 +470,7 @@ def _check_plausible_defect(name: str, key: str, size: float, unit: str) -> None
 
 
 def check_plausible_height(path, chainage: np.ndarray, height: np.ndarray,
-                           marker: str = "") -> None:
+                           marker: str = "", level: bool = False) -> None:
     """Warn where a measured rail height exceeds the plausible [m].
 
     Vertical irregularities are millimetres to centimetres: a height above
@@ -478,11 +478,14 @@ def check_plausible_height(path, chainage: np.ndarray, height: np.ndarray,
     metres, a level not detrended, or a missing-value marker read as a
     height. ``chainage`` and ``height`` [m] are the file's samples (nan
     heights are skipped); ``marker`` is added to the message where the
-    reader takes missing-value markers.
+    reader takes missing-value markers. With ``level`` (a line's geometry,
+    the level of its rail) a largest height below
+    :data:`SMALLEST_PLAUSIBLE_HEIGHT` is warned of too; a single run's
+    profile may be a rail's roughness, of micrometres.
     """
     largest = float(np.nanmax(np.abs(height))) if np.any(np.isfinite(height)) \
         else 0.0
-    if 0.0 < largest < SMALLEST_PLAUSIBLE_HEIGHT:
+    if level and 0.0 < largest < SMALLEST_PLAUSIBLE_HEIGHT:
         warnings.warn(
             f"{path}: the profile's largest height is {largest * 1e6:.3g} um; a "
             "rail's level varies by millimetres even on good track: check the "

@@ -492,7 +492,8 @@ def line_report(out: Path, scenario, survey, figures: list[str],
         "",
         f"- line: {km:.1f} km in {len(survey.pieces)} piece(s) "
         + ", ".join(f"{a / 1e3:.3f}-{b / 1e3:.3f} km" for a, b in survey.pieces)
-        + f"; the rail sampled every {survey.spacing:g} m",
+        + (f"; the rail sampled every {survey.spacing:g} m"
+           if math.isfinite(survey.spacing) else ""),
         f"- speed: {survey.speed * 3.6:.1f} km/h, {survey.variant} secondary",
         f"- rated: {t['duration']:.0f} s after the run-in of each piece, "
         f"{len(survey.sections)} sections of "

@@ -237,8 +237,8 @@ def read_timeseries(path, columns=None, allow_incomplete: bool = False):
     -------
     pandas.DataFrame
         Columns named "quantity [unit]", indexed by "time [s]"; the run's
-        metadata in ``DataFrame.attrs``, with "complete" (False for a file
-        read with ``allow_incomplete``) and "interrupted_at [s]".
+        metadata in ``DataFrame.attrs``, with "complete" (whether the run
+        finished) and, for a run interrupted, "interrupted_at [s]".
 
     Raises
     ------
@@ -257,7 +257,8 @@ def read_timeseries(path, columns=None, allow_incomplete: bool = False):
     except FileNotFoundError:
         raise InputError(f"{path}: no such time series file") from None
     except OSError as error:
-        if "unable to lock file" in str(error):  # HDF5's lock, not damage
+        if "unable to lock file" in str(error) and "errno = 11" in str(error):
+            # HDF5's lock held by another process (EAGAIN), not damage
             raise InputError(f"{path}: in use: a process writing it holds its lock "
                              "(a line run still going?); allowed: a file no "
                              "process is writing") from None

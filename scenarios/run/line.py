@@ -423,7 +423,7 @@ def line_pieces(scenario: Scenario, profiles: bool = True, warn: bool = True):
         worst = max(geometry.pieces, key=lambda p: float(np.max(np.abs(p.height))))
         check_plausible_height(path, worst.chainage, worst.height,
                                "; a missing-value marker (-999, -32768) is read as "
-                               "a dropout with [line] missing_values")
+                               "a dropout with [line] missing_values", level=True)
     pieces, left = [], run["distance"]
     rated = point.speed * (run["run_in"] + 5.0) + PROFILE_MARGIN
     events = list(geometry.events)

@@ -203,8 +203,8 @@ def check_point(values: Mapping, point: RunPoint, base_dir=None,
     samples = check_track(values["track"], point.spectrum, point.seed,
                           plan.distance + PROFILE_MARGIN, base_dir, max_memory)
     check_resources(estimate_run(plan.duration, plan.time_step, plan.output_step,
-                                 writes_series, samples, helper), max_memory,
-                    results)
+                                 writes_series, samples, helper, flexible),
+                    max_memory, results)
 
 
 #: Longest time step that resolves an impact on a flexible track [s]: the

@@ -36,6 +36,10 @@ DEFAULT_MAX_MEMORY = 8 * 2**30
 _BASE = 256 * 2**20  # interpreter, numpy, scipy, Exudyn, matplotlib
 _PER_SAMPLE = 2048  # bytes of memory per output sample
 _PER_STEP = 256  # bytes per integration step (rail input, records)
+#: Bytes per step the wheelsets' and the track's sensors and the wheel loads
+#: at every step add on a flexible track (measured, 200 s at 0.25 ms written
+#: every 4 ms: 856 MB on the lumped track against 559 MB on the rigid one).
+_PER_STEP_FLEXIBLE = 384
 _OUTPUT_PER_SAMPLE = 600  # bytes of time series per output sample
 _PER_PROFILE_SAMPLE = 400  # bytes per track profile sample (or profile file line)
 _PER_RIG_STEP = 64  # bytes a kept rig result holds per step of its cycle
@@ -73,7 +77,8 @@ _HELPER_PER_SAMPLE = 360
 
 def estimate_run(duration: float, time_step: float, output_step: float,
                  writes_series: bool = True,
-                 profile_samples: float = 0, helper: bool = False) -> ResourceEstimate:
+                 profile_samples: float = 0, helper: bool = False,
+                 flexible: bool = False) -> ResourceEstimate:
     """Estimate a coach run's memory and output.
 
     Parameters
@@ -89,10 +94,13 @@ def estimate_run(duration: float, time_step: float, output_step: float,
         lines) [-].
     helper : bool
         A helper process rates the run and writes its files beside it.
+    flexible : bool
+        The wheelsets run on a flexible track (more sensors, wheel loads).
     """
     samples = duration / output_step
     steps = duration / time_step
-    memory = (_BASE + _PER_SAMPLE * samples + _PER_STEP * steps
+    per_step = _PER_STEP + (_PER_STEP_FLEXIBLE if flexible else 0)
+    memory = (_BASE + _PER_SAMPLE * samples + per_step * steps
               + _PER_PROFILE_SAMPLE * profile_samples
               + (_HELPER_BASE + _HELPER_PER_SAMPLE * samples if helper else 0))
     return ResourceEstimate(int(memory),

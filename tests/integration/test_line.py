@@ -10,6 +10,7 @@ pieces against the gap written into the file.
 """
 
 import csv
+import json
 import warnings
 
 import numpy as np
@@ -332,7 +333,22 @@ def test_a_measured_line_with_a_gap_runs_as_two_pieces(tmp_path):
     short = (r"\[run\] distance = 20000 m asks for more than is run: 3247.8 m "
              r"\(the pieces of the geometry long enough for a rated run of 445 m")
     with pytest.warns(railride.RailrideWarning, match=short):
+        said = scenario.validate()
+    # validation says what the geometry was read as and how it was repaired
+    spacing = float(np.diff(synthesise("ore-b176-low", 200.0, seed=4).distance)[0])
+    assert f"the geometry resampled every {spacing:g} m, 1 gap split, 1 distance " \
+        "shortened (geometry_repairs.csv after the run)" in said
+    with pytest.warns(railride.RailrideWarning, match=short):
         survey = scenario.run(tmp_path / "results", "m1")
+    # and the run: report, metrics and the time series' metadata
+    assert survey.spacing == spacing
+    assert f"the rail sampled every {spacing:g} m" in \
+        (survey.folder / "report.md").read_text()
+    metrics = json.loads((survey.folder / "metrics.json").read_text())
+    assert metrics["profile_spacing"] == spacing
+    assert metrics["units"]["profile_spacing"] == "m"
+    assert read_timeseries(survey.folder / "timeseries.h5", ["chainage"]).attrs[
+        "profile_spacing [m]"] == spacing
     (a0, a1), (b0, b1) = survey.pieces
     assert a0 == pytest.approx(12000.0) and b0 == pytest.approx(13650.0)
     assert a1 - a0 + b1 - b0 == pytest.approx(3247.75)

@@ -239,10 +239,10 @@ class _Outputs:
 
     Where the output step is coarser than the solver's and the wheelsets
     run on contacts, the wheelset and rail coordinates of every step are
-    kept too (``"wheelset0@steps"``, ...): those after an output time up to
-    the next one, the last at the output time, so that the segments' step
-    records join without a gap; a segment's steps after its last output
-    time wait for the next one's.
+    kept too (``"wheelset0@steps"``, ...: the first step's index and the
+    values): those after an output time up to the next one, the last at the
+    output time, so that the segments' step records join without a gap; a
+    segment's steps after its last output time wait for the next one's.
     """
 
     def __init__(self, model: CoachModel) -> None:
@@ -255,7 +255,8 @@ class _Outputs:
         self.fine = [name for name in self.sensors if name.startswith(
             ("wheelset", "track")) and not name.endswith("_t")] \
             if model.contacts and self.every > 1 else []
-        self.waiting = {}  # name -> (steps, values) after the last output time
+        # name -> (first step, values of the steps after the last output time)
+        self.waiting = {}
 
     def take(self, solver: SegmentedSolve) -> dict:
         """Sensor name -> (time, values (n, k)) of the segment; empties them."""
@@ -268,18 +269,25 @@ class _Outputs:
             keep = new & (n % self.every == 0)
             steps = n[keep]
             out[name] = (steps * self.time_step, data[keep, 1:])
-            if name in self.fine:
-                fine[name] = (n[new], data[new, 1:])
-        for name, (n, values) in fine.items():
+            if name in self.fine:  # a 1-D node: one value a step
+                first = int(n[new][0]) if new.any() else self.last + 1
+                if np.any(np.diff(n[new]) != 1):
+                    raise SimulationError(  # pragma: no cover - a bug, never silent
+                        f"solver steps missing after t = {first * self.time_step:g} s")
+                fine[name] = (first, data[new, 1])
+            del data, n
+        owned_to = int(steps[-1]) if steps.size else -1  # the last output step
+        for name, (first, values) in fine.items():
             if name in self.waiting:
-                n = np.concatenate([self.waiting[name][0], n])
-                values = np.concatenate([self.waiting[name][1], values])
-            if np.any(np.diff(n) != 1):
-                raise SimulationError(  # pragma: no cover - a bug, never silent
-                    f"solver steps missing after t = {n[0] * self.time_step:g} s")
-            owned = n <= (steps[-1] if steps.size else -1)
-            out[f"{name}@steps"] = (n[owned] * self.time_step, values[owned])
-            self.waiting[name] = (n[~owned], values[~owned])
+                start, before = self.waiting.pop(name)
+                if start + before.size != first:
+                    raise SimulationError(  # pragma: no cover - a bug, never silent
+                        f"solver steps missing after t = {start * self.time_step:g} s")
+                first, values = start, np.concatenate([before, values])
+            count = max(owned_to - first + 1, 0)
+            if count:
+                out[f"{name}@steps"] = (first, values[:count])
+            self.waiting[name] = (first + count, values[count:].copy())
         if steps.size:
             expected = np.arange(self.kept + self.every if self.kept >= 0 else 0,
                                  steps[-1] + 1, self.every)
@@ -361,13 +369,7 @@ def _collect(model: CoachModel, data: dict, readout: _Readout) -> VehicleRespons
                   if model.track_nodes else None)
     outputs = wheel_outputs(model, time, bogies, bogie_rates, *wheels)
     if "wheelset0@steps" in data:  # Q at every step: impacts outrun the output
-        step_time = data["wheelset0@steps"][0]
-        outputs["wheel_load_steps_start"] = float(step_time[0])
-        outputs["wheel_load_steps"] = wheel_loads(
-            model, step_time,
-            np.array([data[f"wheelset{j}@steps"][1][:, 0] for j in range(4)]),
-            np.array([data[f"track{j}@steps"][1][:, 0] for j in range(4)])
-            if model.track_nodes else None)
+        outputs.update(_step_wheel_loads(model, data))
     floor = None if readout.floor is None else readout.floor @ carbody_tt.T
     return VehicleResponse(
         time=time,
@@ -394,6 +396,26 @@ def _collect(model: CoachModel, data: dict, readout: _Readout) -> VehicleRespons
         wheelset_positions=tuple(model.params.wheelset_positions),
         **outputs,
     )
+
+
+#: Steps whose wheel loads are computed at once (bounds the temporaries).
+_LOAD_BLOCK = 1 << 16
+
+
+def _step_wheel_loads(model: CoachModel, data: dict) -> dict:
+    """``wheel_load_steps`` and its start from the segment's step records."""
+    first, values = data["wheelset0@steps"]
+    loads = np.empty((4, values.size))
+    for a in range(0, values.size, _LOAD_BLOCK):
+        block = slice(a, min(a + _LOAD_BLOCK, values.size))
+        time = (first + np.arange(block.start, block.stop)) * model.timing.time_step
+        loads[:, block] = wheel_loads(
+            model, time, np.array([data[f"wheelset{j}@steps"][1][block]
+                                   for j in range(4)]),
+            np.array([data[f"track{j}@steps"][1][block] for j in range(4)])
+            if model.track_nodes else None)
+    return {"wheel_load_steps": loads,
+            "wheel_load_steps_start": first * model.timing.time_step}
 
 
 def _on_times(t_record, values, t_out):

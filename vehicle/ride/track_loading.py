@@ -198,7 +198,7 @@ def _peak(signal) -> float:
     Through the largest sample and its two neighbours: a peak between
     samples is found to third order in the sample interval instead of the
     raw maximum's second, so P1, P2 and Q_max do not jump with where the
-    output samples happen to fall.
+    solver's steps happen to fall.
     """
     n = int(np.argmax(signal))
     if n == 0 or n == len(signal) - 1:

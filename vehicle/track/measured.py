@@ -56,7 +56,7 @@ CHAINAGE_RESOLUTION = 1e-3
 MIN_PIECE_SAMPLES = 4
 #: Rows whose commonest chainage step is the spacing when none is given [-].
 SPACING_ROWS = 10_000
-#: Gaps that warn of a changed spacing (with at least 5 % of the samples).
+#: Gaps one after the other that warn of a changed spacing.
 MANY_GAPS = 100
 
 _TOL = CHAINAGE_TOLERANCE
@@ -585,9 +585,14 @@ class _Reader:
         for start in range(0, chainage.shape[0], size):
             try:
                 c = np.asarray(chainage[start:start + size], dtype=float) * scales[0]
-                z = np.asarray(height[start:start + size], dtype=float)
-                if self.options.missing_values:  # the file's missing markers
-                    z[np.isin(z, self.options.missing_values)] = np.nan
+                stored = np.asarray(height[start:start + size])
+                z = stored.astype(float)
+                if self.options.missing_values:  # the file's missing markers,
+                    # compared as stored: float32 holds -999.9 as -999.900024
+                    markers = np.asarray(self.options.missing_values)
+                    if stored.dtype.kind == "f":
+                        markers = markers.astype(stored.dtype)
+                    z[np.isin(stored, markers)] = np.nan
                 z = z * scales[1]
             except OSError as error:  # a chunk that fails its checksum
                 raise InputError(f"{self.path}: rows {start + 1} to "
@@ -636,7 +641,7 @@ class _Reader:
             tuple(self.warned))
 
     def _check_regular(self) -> None:
-        """Warn where most samples came as gaps: the recording's spacing changes.
+        """Warn of a long run of gaps: the recording's spacing changes.
 
         Each step beyond 1.5 spacings is a gap, bridged or split as the
         options say; a recording that changes to a coarser spacing makes
@@ -644,17 +649,28 @@ class _Reader:
         at 0.25 m), which the events list without saying why.
         """
         gaps = [e for e in self.events if e.kind == "gap" and e.length > 0]
-        if len(gaps) < max(MANY_GAPS, 0.05 * self.good):
+        # a run of gaps each starting where the one before ended: scattered
+        # lost rows (6 % of a 0.25 m recording) are gaps, but no such run
+        start, best = 0, (0, 0)  # the current run's first gap; the longest run
+        for k in range(1, len(gaps) + 1):
+            if k == len(gaps) or abs(gaps[k - 1].chainage + gaps[k - 1].length
+                                     - gaps[k].chainage) > _TOL:
+                best = max(best, (k - start, -start))
+                start = k
+        count, first = best[0], -best[1]
+        if count < MANY_GAPS:
             return
-        lengths = np.array([e.length for e in gaps])
-        common = float(np.median(lengths))
+        best = gaps[first:first + count]
+        common = float(np.median([e.length for e in best]))
+        source = "as given" if self.options.spacing is not None else \
+            "the commonest step of its first rows"
         self.warned.append(
-            f"{self.path}: {len(gaps)} gaps in {self.good} good samples (median "
-            f"{common:.6g} m), from line {gaps[0].line} on: the recording's spacing "
-            f"changes; it is read at {self.spacing:.6g} m (the commonest step of "
-            "its first rows) and each coarser step is a gap, bridged or split as "
-            "max_gap says: resample the file to one spacing, or split it where "
-            "the spacing changes (read_geometry also takes a spacing)")
+            f"{self.path}: {len(best)} gaps one after the other (median "
+            f"{common:.6g} m) from line {best[0].line} on: the recording's spacing "
+            f"changes; it is read at {self.spacing:.6g} m ({source}) and each "
+            "coarser step is a gap, bridged or split as max_gap and on_gap say: "
+            "resample the file to one spacing, or split it where the spacing "
+            "changes (read_geometry also takes a spacing)")
         warnings.warn(self.warned[-1], RailrideWarning, stacklevel=4)
 
     # -- processing --------------------------------------------------------

@@ -498,3 +498,25 @@ def test_a_defect_inside_the_ramp_is_warned_of(tmp_path, capsys):
     assert main(["validate", str(write(tmp_path, LOADING, track={
         "ramp_length": '"20 m"'}))]) == 0  # the joint at 50 m: after it
     assert "inside the ramp" not in capsys.readouterr().err
+
+
+def test_a_rails_level_of_micrometres_is_warned_of_only_for_a_line(tmp_path):
+    """A line's geometry is its rail's level, of millimetres: a largest
+    height of 9 um is metres under a header in millimetres. A single run's
+    profile may be a rail's roughness, of micrometres: not warned of."""
+    import warnings
+
+    import numpy as np
+
+    import railride
+    from railride.scenarios.config.build import check_plausible_height
+
+    s = np.arange(0.0, 100.0, 0.25)
+    tiny = 9e-6 * np.sin(s)
+    with pytest.warns(railride.RailrideWarning, match=r"p.csv: the profile's largest "
+                      r"height is 9 um"):
+        check_plausible_height("p.csv", s, tiny, level=True)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_plausible_height("p.csv", s, tiny)  # roughness: micrometres
+        check_plausible_height("p.csv", s, 0.0 * s, level=True)  # level track

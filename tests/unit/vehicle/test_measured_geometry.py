@@ -1,6 +1,7 @@
 """Measured track geometry of a line: chunked reading, defects repaired or refused."""
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -142,13 +143,28 @@ def test_a_recording_whose_spacing_changes(tmp_path):
     finer_first = rows((5000, 0.25), (5000, 0.5))
     geometry = read_geometry(_write(tmp_path, rows((4000, 0.25), (6000, 0.5))))
     assert geometry.pieces[0].spacing == 0.5 and not geometry.events
-    with pytest.warns(RailrideWarning, match=r"geometry.csv: 4999 gaps in 10000 "
-                      r"good samples \(median 0.5 m\), from line 5003 on: the "
-                      r"recording's spacing changes; it is read at 0.25 m"):
+    # the median of all steps falls between the two (0.375 m): the larger
+    # group's, the finer of two alike
+    with pytest.warns(RailrideWarning, match="4000 gaps one after the other"):
+        assert read_geometry(_write(tmp_path, rows((4001, 0.25), (4001, 0.5)))
+                             ).pieces[0].spacing == 0.25
+    assert read_geometry(_write(tmp_path, rows((3000, 0.25), (3002, 0.5)))
+                         ).pieces[0].spacing == 0.5
+    with pytest.warns(RailrideWarning, match=r"geometry.csv: 4999 gaps one after "
+                      r"the other \(median 0.5 m\) from line 5003 on: the "
+                      r"recording's spacing changes; it is read at 0.25 m \(the "
+                      r"commonest step of its first rows\)"):
         geometry = read_geometry(_write(tmp_path, finer_first))
     assert geometry.pieces[0].spacing == 0.25
     assert {(e.kind, e.action) for e in geometry.events} == {("gap", "interpolated")}
     assert geometry.warnings  # a kept reading says it again
+    # rows lost here and there (6 %) are gaps, not a change of spacing
+    lost = [row for k, row in enumerate(rows((20000, 0.25)))
+            if math.sin(k * 7.1) < 0.88]
+    assert len(lost) < 0.95 * 20000
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert len(read_geometry(_write(tmp_path, lost)).events) > 100
     # with jitter, one spacing: its median step, no warning
     jitter = [(k * 0.25 + 0.01 * math.sin(k), 0.0) for k in range(2000)]
     assert read_geometry(_write(tmp_path, jitter)).pieces[0].spacing == \
@@ -172,6 +188,13 @@ def test_missing_value_markers_are_dropouts(tmp_path):
         file["chainage"] = [s for s, _ in _samples(0.0, 20.0)]
         file["height"] = counts
         file["height"].attrs["unit"] = "um"
+    floats = tmp_path / "float32.h5"  # -999.9 is -999.900024 as float32
+    with h5py.File(floats, "w") as file:
+        file["chainage"] = [s for s, _ in _samples(0.0, 20.0)]
+        file["height"] = np.array([-999.9 if 10.0 < s < 11.25 else z for s, z in
+                                   _samples(0.0, 20.0)], dtype=np.float32)
+    assert [e.kind for e in read_geometry(floats, missing_values=[-999.9]).events] \
+        == ["nan"]
     (piece,) = read_geometry(path, missing_values=(-32768,)).pieces
     assert np.all(np.abs(piece.height) < 0.01)
     assert [e.kind for e in read_geometry(path, missing_values=(-32768,)).events] \
