@@ -187,9 +187,8 @@ def _columns(path: Path, header) -> dict:
                 scale = parse_quantity(f"1 {unit}", si, f"{path}:{number}: column "
                                        f"{name!r}")
             except UnitError as error:
-                raise InputError(f"{error}; conflicting units: [{unit}] is not a "
-                                 f"unit of {name} ({si or 'a plain number'})") \
-                    from None
+                raise InputError(f"{error}; allowed: [{si or '-'}] or a unit of its "
+                                 "kind") from None
         out[name] = (index, scale)
     return out
 

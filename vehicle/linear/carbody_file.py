@@ -189,10 +189,9 @@ def parse_carbody_modes(text: str, name: str = "<text>") -> dict:
         where = f"{name}, line {header_line}, column {c} ({column})"
         if si is None:
             continue
-        if column == "frequency" and re.search(r"\brad\b", unit):
+        if column == "frequency" and re.search(r"\b(rad|mrad|deg)\b", unit):
             # an angular frequency: rad/s is 1/(2 pi) Hz, not 1 Hz
-            scales[column] = _unit_scale(re.sub(r"\brad\b", "1", unit), si,
-                                         where) / (2 * math.pi)
+            scales[column] = _unit_scale(unit, "rad/s", where) / (2 * math.pi)
         else:
             scales[column] = _unit_scale(unit, si, where)
     point_columns = columns[5:]

@@ -59,7 +59,11 @@ def test_a_table_with_energy_gives_the_damping(tmp_path):
     ("time [s], displacement [mm], displacement [m], force [N]\n0,0,0,0\n",
      "conflicting units: column 'displacement' is given twice"),
     ("# frequency = 1 Hz\ntime [s], displacement [kN], force [N]\n0,0,0\n",
-     "conflicting units: \\[kN\\] is not a unit of displacement"),
+     "column 'displacement': '1 kN' has the wrong kind of unit \\(expected m\\); "
+     "allowed: \\[m\\] or a unit of its kind"),
+    ("time [s], displacement [m], force [N], frequency [rad/s]\n0,0,0,6\n",
+     "'1 rad/s' is an angular frequency \\(1 rad/s = 0.159155 Hz; expected Hz\\); "
+     "allowed: \\[Hz\\] or a unit of its kind"),
     ("# frequency = 1 Hz\ntime [s], stroke [m], force [N]\n0,0,0\n",
      "unknown column 'stroke'"),
     ("# frequency = 1 Hz\ntime [s], displacement [m], force [N]\n0, x, 0\n",

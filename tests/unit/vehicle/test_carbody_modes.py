@@ -342,6 +342,9 @@ def test_file_round_trip_and_units(tmp_path):
     angular = parse_carbody_modes(text.replace("frequency [Hz]", "frequency [rad/s]"))
     assert angular["modes"][0]["frequency"] == pytest.approx(
         data["modes"][0]["frequency"] / (2 * math.pi), rel=1e-12)
+    degrees = parse_carbody_modes(text.replace("frequency [Hz]", "frequency [deg/s]"))
+    assert degrees["modes"][0]["frequency"] == pytest.approx(
+        data["modes"][0]["frequency"] / 360.0, rel=1e-12)
 
 
 def _text():
