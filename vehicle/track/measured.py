@@ -96,11 +96,13 @@ class GeometryEvent:
         chainage went back (a split), 0 for a repeated sample.
     line : int
         The file line where it was found, 1-based, counting comment lines
-        [-].
+        (an HDF5 file's row, 1-based) [-].
     action : str
         "interpolated" (bridged by a straight line), "split" (a new piece
         starts), "averaged" (the heights at one chainage averaged) or
         "dropped" (the samples are in no piece).
+    row : bool
+        ``line`` is an HDF5 file's row, and is said so.
     """
 
     kind: str
@@ -108,6 +110,7 @@ class GeometryEvent:
     length: float
     line: int
     action: str
+    row: bool = False
 
     def __post_init__(self) -> None:
         if self.kind not in EVENT_KINDS:
@@ -122,31 +125,32 @@ class GeometryEvent:
 
     def describe(self) -> str:
         """One sentence for a report, lengths and chainages in metres [m]."""
-        at, size, line = _m(self.chainage), _m(self.length), self.line
+        at, size = _m(self.chainage), _m(self.length)
+        line = f"{'row' if self.row else 'line'} {self.line}"
         done = {"interpolated": "bridged by linear interpolation",
                 "split": "the geometry is split there into two pieces"}
         key = (self.kind, self.action)
         if self.kind in ("gap", "nan") and self.action in done:
             what = "Gap" if self.kind == "gap" else "Dropout (empty or nan heights)"
-            return (f"{what} of {size} m from chainage {at} m (line {line}): "
+            return (f"{what} of {size} m from chainage {at} m ({line}): "
                     f"{done[self.action]}.")
         if key == ("gap", "dropped"):
-            return (f"Stretch of {size} m from chainage {at} m (line {line}) cut "
+            return (f"Stretch of {size} m from chainage {at} m ({line}) cut "
                     f"off by defects: fewer than {MIN_PIECE_SAMPLES} samples, "
                     "dropped.")
         if key == ("nan", "dropped"):
             return (f"Dropout (empty or nan heights) of {size} m from chainage "
-                    f"{at} m (line {line}) at the start or end of a piece: dropped.")
+                    f"{at} m ({line}) at the start or end of a piece: dropped.")
         if key == ("repeated", "averaged"):
-            return (f"Repeated chainage {at} m (line {line}): the heights "
+            return (f"Repeated chainage {at} m ({line}): the heights "
                     "recorded there averaged.")
         if key == ("backwards", "dropped"):
-            return (f"Chainage going back (line {line}): the samples over "
+            return (f"Chainage going back ({line}): the samples over "
                     f"{size} m from chainage {at} m, recorded again, dropped.")
         if key == ("backwards", "split"):
-            return (f"Chainage going back by {size} m to {at} m (line {line}): "
+            return (f"Chainage going back by {size} m to {at} m ({line}): "
                     "a new piece starts there.")
-        return (f"{self.kind} of {size} m at chainage {at} m (line {line}): "
+        return (f"{self.kind} of {size} m at chainage {at} m ({line}): "
                 f"{self.action}.")
 
 
@@ -368,6 +372,7 @@ class _Reader:
     def __init__(self, path: Path, options: _Options) -> None:
         self.path, self.options = path, options
         self.spacing = options.spacing
+        self.hdf5 = False  # an HDF5 file: lines are rows
         self.limit = math.nan  # longest regular step, 1.5 spacings [m]
         self.line = 0  # the file line last read
         self.columns: tuple[int, int] = (0, 0)
@@ -666,7 +671,8 @@ class _Reader:
             "the commonest step of its first rows"
         self.warned.append(
             f"{self.path}: {len(best)} gaps one after the other (median "
-            f"{common:.6g} m) from line {best[0].line} on: the recording's spacing "
+            f"{common:.6g} m) from {'row' if self.hdf5 else 'line'} {best[0].line} "
+            "on: the recording's spacing "
             f"changes; it is read at {self.spacing:.6g} m ({source}) and each "
             "coarser step is a gap, bridged or split as max_gap and on_gap say: "
             "resample the file to one spacing, or split it where the spacing "
@@ -736,7 +742,8 @@ class _Reader:
     def _event(self, kind: str, chainage: float, length: float, line: int,
                action: str) -> None:
         """Record a defect at ``chainage`` over ``length`` [m]."""
-        self.events.append(GeometryEvent(kind, chainage, length, line, action))
+        self.events.append(GeometryEvent(kind, chainage, length, line, action,
+                                         self.hdf5))
 
     def _take(self, c: float, z: float, line: int, repeat: int) -> None:
         """Take one sample (chainage [m], height [m] or nan) that needs a look."""
@@ -1032,5 +1039,6 @@ def _read_hdf5(path: Path, reader: _Reader) -> MeasuredGeometry:
     except OSError as error:
         raise InputError(f"{path}: not a readable HDF5 file ({error}): truncated "
                          f"or damaged; allowed: {_ALLOWED_FILE}") from None
+    reader.hdf5 = True  # its events name rows
     with file:
         return reader.read(reader.hdf5_records(file))

@@ -593,6 +593,9 @@ def test_an_hdf5_file_reads_as_the_same_csv_file(tmp_path, backwards):
         assert [(e.kind, e.chainage, e.length, e.action, e.line + 1)
                 for e in binary.events] == [
             (e.kind, e.chainage, e.length, e.action, e.line) for e in text.events]
+        # a report names an HDF5 file's rows as rows, a CSV file's lines as lines
+        assert all(f"(row {e.line})" in e.describe() for e in binary.events)
+        assert all(f"(line {e.line})" in e.describe() for e in text.events)
 
 
 def test_an_hdf5_files_units_are_converted(tmp_path):
