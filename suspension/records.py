@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError, UnitError
-from ..inputfile import check_input_file, write_new_file
+from ..inputfile import cell_number, check_input_file, write_new_file
 from ..units import parse_quantity
 from .identification import MeasuredTest, RigRecord
 
@@ -196,7 +196,7 @@ def _columns(path: Path, header) -> dict:
 def _number(path, number, cells, column, name) -> float:
     index, scale = column
     try:
-        return float(cells[index]) * scale
+        return cell_number(cells[index]) * scale
     except (ValueError, IndexError):
         found = cells[index].strip() if index < len(cells) else "nothing"
         raise InputError(f"{path}:{number}: {name}: {found!r} is not a number") \

@@ -13,7 +13,23 @@ from pathlib import Path
 
 from .errors import InputError
 
-__all__ = ["check_input_file", "write_new_file"]
+__all__ = ["check_input_file", "write_new_file", "cell_number"]
+
+
+def cell_number(cell: str) -> float:
+    """The number in a CSV cell, as ``float`` reads it but for underscores.
+
+    Python's ``float`` takes "8_0" for 80 (its digit grouping); in a data
+    file it is a typing slip, not a number.
+
+    Raises
+    ------
+    ValueError
+        For a cell that is not a number, as ``float`` does.
+    """
+    if "_" in cell:
+        raise ValueError(f"{cell!r} holds an underscore")
+    return float(cell)
 
 
 def check_input_file(path, what: str, allowed: str, max_bytes: int) -> Path:

@@ -49,7 +49,7 @@ from pathlib import Path
 import numpy as np
 
 from ...errors import InputError, InputTypeError, RailrideWarning, UnitError
-from ...inputfile import check_input_file, write_new_file
+from ...inputfile import cell_number, check_input_file, write_new_file
 from ...units import dimension_of, parse_quantity
 from ..parameters import ALLOWED
 from .carbody import MODE_KINDS, Carbody, CarbodyMode
@@ -277,7 +277,7 @@ def parse_carbody_modes(text: str, name: str = "<text>") -> dict:
 
 def _number(cell: str, where: str) -> float:
     try:
-        value = float(cell)
+        value = cell_number(cell)
     except ValueError:
         hint = "; allowed: a number with '.' as the decimal point, cells separated " \
             "by ','" if ("," in cell or ";" in cell) else "; allowed: a number"

@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from ...errors import InputError, RailrideWarning, UnitError
-from ...inputfile import check_input_file
+from ...inputfile import cell_number, check_input_file
 from ...units import parse_quantity
 from .profile import (
     MAX_PROFILE_BYTES,
@@ -467,7 +467,7 @@ class _Reader:
         (ci, hi), (cs, hs) = self.columns, self.scales
         check_row_width(self.path, self.line, row, self.width)
         try:
-            chainage, cell = float(row[ci]), row[hi].strip()
+            chainage, cell = cell_number(row[ci]), row[hi].strip()
         except (ValueError, IndexError):
             chainage, cell = math.nan, ""
         if not math.isfinite(chainage):
@@ -475,7 +475,7 @@ class _Reader:
         if not cell or cell.lower() in ("nan", "+nan", "-nan"):
             return chainage * cs, math.nan, self.line
         try:
-            height = float(cell)
+            height = cell_number(cell)
         except ValueError:
             height = math.inf
         if height in self.options.missing_values:  # the file's missing marker

@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from ...errors import InputError, UnitError
-from ...inputfile import check_input_file
+from ...inputfile import cell_number, check_input_file
 from ...units import parse_quantity
 from .spectra import DEFAULT_BAND, TrackSpectrum, check_band, track_spectrum
 
@@ -461,8 +461,8 @@ def _parse_profile(path: Path, handle) -> TrackProfile:
     for line, row in enumerate(reader, start=2):
         check_row_width(path, line, row, header_width(raw))
         try:
-            values.append((float(row[columns["distance"]]),
-                           float(row[columns["height"]])))
+            values.append((cell_number(row[columns["distance"]]),
+                           cell_number(row[columns["height"]])))
         except (ValueError, IndexError):
             raise InputError(
                 f"{path}: line {line}: not two numbers: {row}") from None

@@ -68,6 +68,8 @@ def test_a_table_with_energy_gives_the_damping(tmp_path):
      "unknown column 'stroke'"),
     ("# frequency = 1 Hz\ntime [s], displacement [m], force [N]\n0, x, 0\n",
      ":3: displacement: 'x' is not a number"),
+    ("# frequency = 1 Hz\ntime [s], displacement [m], force [N]\n0, 1_0, 0\n",
+     ":3: displacement: '1_0' is not a number"),
     ("# frequency = 1 Hz\ntime [s], displacement [m]\n0, 0\n",
      "needs the column 'force'"),
     ("# frequency = 1 Hz\ntime [s], displacement [m], force [N], frequency [Hz]\n"

@@ -360,6 +360,8 @@ def _text():
      r"modes.csv, line 6, column 5 \(modal_mass\): -32000; allowed: > 0"),
     (lambda t: t[:5] + [t[5].replace(",0.02,", ",nan,")],
      r"modes.csv, line 6, column 4 \(damping_ratio\): 'nan' is not finite"),
+    (lambda t: t[:5] + [t[5].replace(",8.0,", ",8_0,")],  # float() reads 80
+     r"modes.csv, line 6, column 3 \(frequency\): '8_0' is not a number"),
     (lambda t: t[:3] + [t[3].replace("frequency [Hz]", "frequency [furlong]")] + t[4:],
      r"modes.csv, line 4, column 3 \(frequency\): unit \[furlong\] is unknown or "
      r"not a unit of \[Hz\]; allowed: \[Hz\] or a unit of its kind"),

@@ -481,6 +481,9 @@ def test_bad_header(tmp_path, header, comments, message):
         ("nan,1", r"line 4: column 'chainage': 'nan' is not a number"),
         (",1", r"line 4: column 'chainage': '' is not a number"),
         ("2.5", r"line 4: column 'height' is missing"),
+        # Python's float reads "8_0" as 80: in a data file, a slip
+        ("2.5,8_0", r"line 4: column 'height': '8_0' is not a number"),
+        ("2_5,1", r"line 4: column 'chainage': '2_5' is not a number"),
     ],
 )
 def test_bad_cell_names_line_and_column(tmp_path, row, message):
@@ -550,6 +553,9 @@ def test_a_row_with_more_values_than_the_header_is_refused(tmp_path):
         read_geometry(_write(tmp_path, commas, header="chainage [m],height [mm],"))
     with pytest.raises(InputError, match=r"line 2: 3 cells, the header has 2"):
         read_profile_csv(_write(tmp_path, commas, header="distance [m],height [mm],"))
+    with pytest.raises(InputError, match=r"line 3: not two numbers: \['0.25', '8_0'\]"):
+        read_profile_csv(_write(tmp_path, ["0,0", "0.25,8_0", "0.5,0"],
+                                header="distance [m],height [mm]"))
 
 
 def test_blank_lines_and_extra_columns_are_ignored(tmp_path):
