@@ -335,7 +335,8 @@ def check_profile_file(path: str | Path, max_bytes: int = MAX_PROFILE_BYTES) -> 
         Naming the file and what is wrong with it.
     """
     return check_input_file(path, "profile", "a CSV file with columns distance [m], "
-                            "height [m]", max_bytes)
+                            "height [m] (a line's geometry: chainage or distance "
+                            "and height, in CSV or HDF5)", max_bytes)
 
 
 def read_profile_csv(path: str | Path,
