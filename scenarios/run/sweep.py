@@ -266,16 +266,32 @@ def _field_ok(key: str, value) -> bool:
     return math.isfinite(value) or (key not in _FINITE and math.isnan(value))
 
 
+_RATED = ("centre", "front", "rear")
+#: The fields the summary reads of a point of each status: each must be
+#: there, the numbers finite (a record edited to NaN or without one of them
+#: had stopped the summary with a KeyError).
+_STATUS_FIELDS = {
+    "ok": (*(f"{metric}_{p}" for metric in ("rms", "rms_filtered", "max_filtered",
+                                           "n_mvz", "wz", "passes", "comfort_class")
+             for p in _RATED), "all_pass"),
+    "screened": (*(f"screen_{what}_{p}" for what in ("rms", "max") for p in _RATED),
+                 "screen_margin_below"),
+    "failed": ("error",),
+}
+
+
 def _valid_record(record, key: str, inputs: dict) -> bool:
     if not isinstance(record, dict) or any(k not in record for k in _REQUIRED):
         return False
     if not all(_field_ok(k, v) for k, v in record.items()):
         return False
     point = RunPoint.from_row(record)
-    if point.key != key or record["status"] not in ("ok", "failed", "screened"):
+    if point.key != key or record["status"] not in _STATUS_FIELDS:
         return False
-    if record["status"] == "ok" and "rms_centre" not in record:
-        return False
+    for field in _STATUS_FIELDS[record["status"]]:
+        value = record.get(field)
+        if value is None or (isinstance(value, float) and not math.isfinite(value)):
+            return False
     return record.get("inputs", {}) == inputs
 
 

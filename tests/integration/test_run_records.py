@@ -8,6 +8,7 @@ failure, Ctrl-C in a run.
 
 import errno
 import json
+import math
 import shutil
 import signal
 import subprocess
@@ -244,6 +245,17 @@ def test_records_with_values_of_the_wrong_type_are_computed_again(
     assert "abc" not in rows and "33.3," not in rows
     assert all(isinstance(r["rms_centre"], float) and r["rms_centre"] > 0
                for r in again.rows)
+    # a metric the summary reads made NaN, or left out: the summary stopped
+    # with a KeyError traceback (exit 1, the code of failed points)
+    for point, change in ((slow, {"rms_filtered_front": math.nan}),
+                          (fast, {"all_pass": None})):
+        record = json.loads(point.read_text())
+        record.update(change)
+        point.write_text(json.dumps({k: v for k, v in record.items()
+                                     if v is not None}))
+    third = run_sweep(load_scenario(path), tmp_path, progress=False)
+    assert (third.computed, third.failed) == (2, 0)
+    assert capsys.readouterr().err.count("is not a valid point record") == 2
 
 
 def test_a_profile_changed_mid_sweep_stops_it_cleanly(small_scenario, tmp_path,
