@@ -32,6 +32,7 @@ import threading
 import time
 import traceback
 import uuid
+import warnings
 from collections import deque
 from collections.abc import Callable
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
@@ -39,7 +40,7 @@ from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
 from ... import interrupts
-from ...errors import InputError, InputsChanged, WorkerLost
+from ...errors import InputError, InputsChanged, RailrideWarning, WorkerLost
 from .points import RunPoint, run_point
 
 __all__ = ["sweep_task", "dask_task", "run_here", "run_local", "run_dask",
@@ -127,7 +128,14 @@ def run_here(values, todo, base_dir, inputs, record: Callable) -> None:
 
 
 def _worker_start(parent: int) -> None:
-    """Worker initializer: Ctrl-C is the parent's job; die with the parent."""
+    """Worker initializer: Ctrl-C is the parent's job; die with the parent.
+
+    railride's warnings are the parent's job too: it validated every point
+    with the checks a point makes again here, and showed and recorded what
+    they warn of, once, in one line; a worker printed them again in
+    Python's raw form (file, line and source).
+    """
+    warnings.filterwarnings("ignore", category=RailrideWarning)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     if hasattr(signal, "pthread_sigmask"):  # blocked since it was spawned
         signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})

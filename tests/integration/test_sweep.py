@@ -165,6 +165,22 @@ def test_parallel_local_workers_give_the_same_table(small_scenario, tmp_path,
     assert _table(two.folder) == reference  # bit for bit, any order
 
 
+def test_workers_leave_warnings_to_the_parent_one_line_each(small_scenario,
+                                                            tmp_path):
+    """The parent validates every point and says what it warns of once; the
+    workers, making the same checks, printed it again in Python's raw form
+    (file, line, source)."""
+    path = small_scenario(kind="sweep", variants='["linear"]', seeds="[1, 2]",
+                          speeds='["410 km/h"]', distance="1 km")
+    process = _cli(["sweep", str(path), "--results", str(tmp_path / "r"),
+                    "--workers", "2"], cwd=tmp_path)
+    out, err = process.communicate(timeout=300)
+    assert process.returncode in (0, 1), err  # 1: a limit exceeded at 410 km/h
+    assert err.count("railride: warning: speed 410 km/h is above any passenger "
+                     "train's") == 1, err
+    assert "RailrideWarning" not in err and ".py:" not in err
+
+
 SCRIPT = """import railride
 
 def main():
