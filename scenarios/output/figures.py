@@ -339,15 +339,18 @@ def wheel_load_statistics_figure(out: Path, rows: list[dict], title: str) -> lis
     return [save_figure(fig, out / "wheel_loads_vs_speed.png")]
 
 
-def sweep_figures(out: Path, rows: list[dict], limits) -> list[str]:
+def sweep_figures(out: Path, rows: list[dict], limits,
+                  name: str = "sweep") -> list[str]:
     """Comfort and carbody statistics against speed, mean and range over seeds.
 
-    On a flexible track also the wheel loads' statistics.
+    One panel per carbody point (centre and above both pivots: either pivot
+    may be the worst), one row per metric; ``name`` (the scenario's) titles
+    them. On a flexible track also the wheel loads' statistics.
     """
     ok = [r for r in rows if r.get("status") == "ok"]
     if not ok:
         return []
-    names = wheel_load_statistics_figure(out, ok, "homologation sweep")
+    names = wheel_load_statistics_figure(out, ok, name)
     groups = sorted({(r["spectrum"], r["variant"]) for r in ok})
     panels = (("n_mvz", "EN 12299 N_MVZ [-]", None),
               ("max_filtered", "0.4-10 Hz maximum [m/s²]", limits["max"]),
@@ -355,11 +358,11 @@ def sweep_figures(out: Path, rows: list[dict], limits) -> list[str]:
     for stem, title in (("comfort_vs_speed", "comfort"),
                         ("acceleration_statistics_vs_speed", "statistics")):
         chosen = panels[:1] if stem == "comfort_vs_speed" else panels[1:]
-        fig, axes = new_figure(1, len(chosen) * 2,
-                               figsize=(5 * len(chosen) * 2, 4.4), squeeze=False)
+        fig, axes = new_figure(len(chosen), 3, figsize=(15, 4.4 * len(chosen)),
+                               squeeze=False, sharey="row")
         for k, (metric, ylabel, limit) in enumerate(chosen):
-            for j, point in enumerate(("centre", "front")):
-                ax = axes[0, 2 * k + j]
+            for j, point in enumerate(CARBODY_POINTS):
+                ax = axes[k, j]
                 for spectrum, variant in groups:
                     sel = [r for r in ok if r["spectrum"] == spectrum
                            and r["variant"] == variant]
@@ -379,7 +382,7 @@ def sweep_figures(out: Path, rows: list[dict], limits) -> list[str]:
                 ax.set_ylabel(ylabel)
                 ax.grid(alpha=0.3)
         axes[0, 0].legend(fontsize=6)
-        fig.suptitle(f"homologation sweep: {title} (mean and range over seeds)")
+        fig.suptitle(f"{name}: {title} (mean and range over seeds)")
         names.append(save_figure(fig, out / f"{stem}.png"))
     return names
 

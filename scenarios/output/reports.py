@@ -278,8 +278,8 @@ def sweep_summary(folder: Path, scenario, n_points: int, rows: list[dict],
 
 
 #: Metrics whose mean over seeds the summary shows (``seeds.csv`` has all).
-SEED_METRICS = ("rms_filtered_front", "max_filtered_front", "n_mvz_front",
-                "n_mvz_centre")
+SEED_METRICS = ("rms_filtered_front", "rms_filtered_rear", "max_filtered_front",
+                "max_filtered_rear", "n_mvz_front", "n_mvz_rear", "n_mvz_centre")
 
 
 def screened_lines(scenario, screened: list[dict]) -> list[str]:
@@ -338,8 +338,9 @@ def seed_lines(folder: Path, ok: list[dict], groups) -> list[str]:
     for row in table:
         lines.append(f"| {row['spectrum']} | {row['variant']} | {row['speed_kmh']:.0f}"
                      f" | {row['seeds']} | " + " | ".join(
-                         f"{row[m]:.3f} ({row[m + '_lower']:.3f}-"
-                         f"{row[m + '_upper']:.3f})" for m in SEED_METRICS) + " |")
+                         f"{row[m]:.3f} ({row[m + '_lower']:.3f} to "
+                         f"{row[m + '_upper']:.3f})" if m in row else "-"
+                         for m in SEED_METRICS) + " |")
     lines += ["", "Every metric's mean and interval: `seeds.csv`."]
     return lines
 

@@ -569,5 +569,5 @@ def _write_outputs(folder, scenario, points, done, final: bool) -> str:
     from ..output.reports import sweep_summary
 
     limits = scenario.section("limits")
-    figures = sweep_figures(folder, rows, limits)
+    figures = sweep_figures(folder, rows, limits, scenario.name)
     return sweep_summary(folder, scenario, len(points), rows, limits, figures)
