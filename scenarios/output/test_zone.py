@@ -112,6 +112,12 @@ def _cell(x, digits=3) -> str:
 def _summary(folder, scenario, n_points, rows, evaluation, verdict, figures):
     zone = scenario.section("zone")
     failed = [r for r in rows if r.get("status") != "ok"]
+    rated = {}  # sections rated per speed and variant
+    for r in rows:
+        if r.get("status") == "ok":
+            rated[(r["speed_kmh"], r["variant"])] = rated.get(
+                (r["speed_kmh"], r["variant"]), 0) + 1
+    fewest = min(rated.values(), default=0)
     lines = [
         f"# {scenario.name}: test zone", "",
         scenario.section("scenario")["description"].strip(), "",
@@ -122,11 +128,11 @@ def _summary(folder, scenario, n_points, rows, evaluation, verdict, figures):
         f"{n_points - len(rows)} missing). Estimates at "
         f"the reference quality {zone['reference_quality'] * 1e3:g} mm by a "
         "regression on track quality, with its t interval"
-        + (" and a bootstrap-t interval over sections" if zone["bootstrap"]
-           and zone["sections"] >= MIN_BOOTSTRAP_SECTIONS else
-           " (no bootstrap: " + ("none asked for" if not zone["bootstrap"] else
-                                 f"fewer than {MIN_BOOTSTRAP_SECTIONS} sections")
-           + ")")
+        + (" and a bootstrap-t interval over sections"
+           if zone["bootstrap"] and fewest >= MIN_BOOTSTRAP_SECTIONS else
+           " (no bootstrap: none asked for)" if not zone["bootstrap"] else
+           f" (no bootstrap: fewer than {MIN_BOOTSTRAP_SECTIONS} sections"
+           + (" ran" if fewest < zone["sections"] else "") + ")")
         + f" ({100 * zone['confidence']:g} %); the verdict holds the regression's "
         "estimate against the limit"
         + (f"; the one-dimensional mean + {zone['k']:g} s is shown beside it for "
@@ -197,6 +203,32 @@ def _unit(kind: str, section: str, key: str) -> str:
         else ""
 
 
+def _failed_sections(rows) -> list[str]:
+    """The dossier's account of sections that did not run (none: nothing).
+
+    A failed section had been left out of the section table without a word,
+    and the estimates' bootstrap columns read "-" without a reason.
+    """
+    failed = sorted((r for r in rows if r.get("status") == "failed"),
+                    key=lambda r: (r["speed"], r["variant"], r["section"]))
+    if not failed:
+        return []
+    counts = {}
+    for r in rows:
+        key = (r["speed_kmh"], r["variant"])
+        counts[key] = counts.get(key, 0) + (r.get("status") == "ok")
+    return ["<h2>Sections not rated</h2>",
+            f"<p>{len(failed)} section run(s) failed and are in no estimate. Each "
+            "estimate rests on the sections that ran at its speed and variant ("
+            + ", ".join(f"{n} at {v:.0f} km/h, {variant}"
+                        for (v, variant), n in sorted(counts.items()))
+            + f"); a bootstrap needs {MIN_BOOTSTRAP_SECTIONS} or more, and reads "
+            "\"-\" with fewer.</p>",
+            _table(["section", "seed", "speed [km/h]", "variant", "error"],
+                   [[str(r["section"]), str(r["seed"]), f"{r['speed_kmh']:.0f}",
+                     r["variant"], r.get("error", "")] for r in failed])]
+
+
 def zone_dossier(folder: Path, scenario, rows, evaluation, verdict, figures) -> None:
     """``dossier.html``: the whole study in one file, figures embedded."""
     import json
@@ -251,6 +283,7 @@ def zone_dossier(folder: Path, scenario, rows, evaluation, verdict, figures) -> 
               '<p class="small">Accelerations in m/s^2, 0.4-10 Hz; quality is the '
               "section's band standard deviation over the part its ride is rated "
               "on.</p>",
+              *_failed_sections(rows),
               "<h2>Vehicle and track</h2>",
               _table(["parameter", "value", "unit (SI)"],
                      [[k, f"{v:.6g}" if isinstance(v, float) else str(v),

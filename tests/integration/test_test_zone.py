@@ -198,3 +198,21 @@ def test_evaluation_settings_reuse_the_simulated_sections(tmp_path, capsys):
     assert "0 computed, 6 already done" in out
     (summary,) = (tmp_path / "r" / "zone").glob("*/summary.md")
     assert "reference quality 1.5 mm" in summary.read_text()
+
+
+def test_the_dossier_names_the_sections_that_failed():
+    """Failed sections were left out of the dossier's section table without
+    a word, beside an estimate whose bootstrap read "-" (too few left)."""
+    from railride.scenarios.output.test_zone import _failed_sections
+
+    rows = [{"status": "ok" if k not in (2, 6) else "failed", "section": k + 1,
+             "seed": k + 1, "speed": 44.4, "speed_kmh": 160.0,
+             "variant": "nonlinear", "error": "" if k not in (2, 6) else
+             "the Exudyn solver failed at t = 1 s"} for k in range(11)]
+    text = "".join(_failed_sections(rows))
+    assert "2 section run(s) failed and are in no estimate" in text
+    assert "9 at 160 km/h, nonlinear" in text
+    assert "a bootstrap needs 10 or more" in text
+    assert text.count("the Exudyn solver failed at t = 1 s") == 2
+    assert '<td class="t">3</td>' in text and '<td class="t">7</td>' in text
+    assert _failed_sections([r for r in rows if r["status"] == "ok"]) == []
