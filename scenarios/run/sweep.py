@@ -37,6 +37,7 @@ from ..config.inputs import check_unchanged, identity, identity_hash, scenario_i
 from ..config.loader import Scenario
 from ..config.schema import thaw
 from ..output.files import (
+    atomic_write_text,
     check_run_name,
     check_writable,
     records_warnings,
@@ -498,6 +499,7 @@ def _sweep(scenario, folder, inputs, workers, scheduler, progress, retry_failed)
         finished = sum(p.key in done for p in points)
         return f"{finished} of {len(points)} points are done in {folder}"
 
+    _write_outputs(folder, scenario, points, done, final=False)  # "INCOMPLETE"
     with interrupts.graceful():
         try:
             if scheduler:
@@ -559,6 +561,16 @@ def _write_outputs(folder, scenario, points, done, final: bool) -> str:
     elif (folder / "metrics.csv").exists():
         (folder / "metrics.csv").unlink()
     if not final:
+        # until the end the folder says it is unfinished: an interrupted or
+        # killed sweep had left a metrics.csv that only a count told apart
+        failed = sum(r.get("status") == "failed" for r in rows)
+        atomic_write_text(folder / "summary.md", (
+            f"# {scenario.name}: INCOMPLETE\n\n{len(rows)} of {len(points)} points "
+            f"done ({failed} failed) at {time.strftime('%Y-%m-%d %H:%M:%S')}; the "
+            "sweep has not finished (still running, interrupted or killed). Run "
+            "the same command again to finish it: the points done are kept "
+            "(`points/`, `metrics.csv`). The figures and the verdict come at the "
+            "end.\n"))
         return ""
     if scenario.kind == "test-zone":  # its estimates' verdict, not the sections'
         from ..output.test_zone import write_zone_outputs

@@ -233,7 +233,12 @@ def test_sigkill_of_the_main_process_leaves_no_orphans_and_resumes(
     while any(_alive(c) for c in children) and time.monotonic() < deadline:
         time.sleep(0.1)
     assert not [c for c in children if _alive(c)], "orphans left behind"
+    # the folder says it is unfinished (it held only a shorter metrics.csv)
+    (summary,) = results.glob("*/*/summary.md")
+    assert summary.read_text().startswith("# t: INCOMPLETE\n")
+    assert f"of {POINTS} points done" in summary.read_text()
     _resumed_equals(path, results, reference)
+    assert "INCOMPLETE" not in summary.read_text()  # finished: the summary
 
 
 def test_sigkill_of_a_worker_is_one_line_and_resumes(small_scenario, tmp_path,
