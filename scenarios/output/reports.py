@@ -180,7 +180,7 @@ def comparison_report(out: Path, scenario, rows: list[dict],
              "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(
-            f"| {r['speed_kmh']:.0f} | {r['variant']} | {r['rms_centre']:.3f} | "
+            f"| {r['speed_kmh']:.4g} | {r['variant']} | {r['rms_centre']:.3f} | "
             f"{r['rms_front']:.3f} | {r['n_mvz_centre']:.2f} | "
             f"{r['n_mvz_front']:.2f} | {r['wz_centre']:.2f} | "
             f"{r['max_filtered_front']:.3f} | {r['element_force_rms']:.0f} |")
@@ -188,7 +188,7 @@ def comparison_report(out: Path, scenario, rows: list[dict],
         lines += ["", "## Differences against the nonlinear secondary", ""]
     for d in differences:
         lines.append(
-            f"- {d['speed_kmh']:.0f} km/h, {d['variant']}: carbody rms centre "
+            f"- {d['speed_kmh']:.4g} km/h, {d['variant']}: carbody rms centre "
             f"{d['rms_centre_percent']:+.1f} %, front {d['rms_front_percent']:+.1f} %;"
             f" N_MVZ centre {d['n_mvz_centre_percent']:+.1f} %, front "
             f"{d['n_mvz_front_percent']:+.1f} %; Wz centre "
@@ -260,19 +260,24 @@ def sweep_summary(folder: Path, scenario, n_points: int, rows: list[dict],
         if wheels:
             worst = max(r[k] for r in sel for k in r if k.startswith("q_p9985_"))
             worst_q = f"{worst / 1e3:.1f} | "
-        lines.append(f"| {spectrum} | {variant} | {speed:.0f} | {len(sel)} | "
+        lines.append(f"| {spectrum} | {variant} | {speed:.4g} | {len(sel)} | "
                      f"{worst_rms:.3f} | {worst_max:.3f} | {worst_n:.2f} | "
                      f"{worst_q}{'pass' if passes else 'FAIL'} |")
     lines += seed_lines(folder, ok, groups) + screened_lines(scenario, screened)
     if failed:
         lines += ["", "## Failed points", ""]
-        lines += [f"- {r['spectrum']}, seed {r['seed']}, {r['speed_kmh']:.0f} km/h, "
+        lines += [f"- {r['spectrum']}, seed {r['seed']}, {r['speed_kmh']:.4g} km/h, "
                   f"{r['variant']}: {r['error']}" for r in failed]
     verdict = sweep_verdict(rows, n_points)
-    lines += ["", f"Overall: {verdict}" + (
-        " (every point that ran is within the limits; the failed or missing "
-        "ones are not rated)" if verdict == "INCOMPLETE" else ""), "",
-              "Figures: " + ", ".join(f"`{f}`" for f in figures)] + warning_lines()
+    rated = sum(r.get("status") == "ok" for r in rows)
+    why = ("no point ran to the end: none is rated" if not rated else
+           "every point that ran is within the limits; the failed or missing "
+           "ones are not rated")
+    lines += ["", f"Overall: {verdict}" + (f" ({why})" if verdict == "INCOMPLETE"
+                                            else ""), ""]
+    if figures:
+        lines.append("Figures: " + ", ".join(f"`{f}`" for f in figures))
+    lines += warning_lines()
     atomic_write_text(folder / "summary.md", "\n".join(lines) + "\n")
     return verdict
 
@@ -298,7 +303,7 @@ def screened_lines(scenario, screened: list[dict]) -> list[str]:
                == (spectrum, variant, speed)]
         worst = max(r[f"screen_rms_{p}"] for r in sel for p in ("centre", "front",
                                                                 "rear"))
-        lines.append(f"| {spectrum} | {variant} | {speed:.0f} | {len(sel)} | "
+        lines.append(f"| {spectrum} | {variant} | {speed:.4g} | {len(sel)} | "
                      f"{100 * min(r['screen_margin_below'] for r in sel):.0f} % | "
                      f"{worst:.3f} |")
     return lines
@@ -336,7 +341,7 @@ def seed_lines(folder: Path, ok: list[dict], groups) -> list[str]:
              + " | ".join(SEED_METRICS) + " |",
              "|---|---|---|---|" + "---|" * len(SEED_METRICS)]
     for row in table:
-        lines.append(f"| {row['spectrum']} | {row['variant']} | {row['speed_kmh']:.0f}"
+        lines.append(f"| {row['spectrum']} | {row['variant']} | {row['speed_kmh']:.4g}"
                      f" | {row['seeds']} | " + " | ".join(
                          f"{row[m]:.3f} ({row[m + '_lower']:.3f} to "
                          f"{row[m + '_upper']:.3f})" if m in row else "-"
@@ -434,7 +439,7 @@ def track_loading_report(out: Path, scenario, runs, p2_rows, figures) -> None:
              "[kN] | P2 / Jenkins | contact lost [ms] |",
              "|---|---|---|---|---|---|---|---|"]
     for r in p2_rows:
-        lines.append(f"| {r['speed_kmh']:.0f} | {r['variant']} | {r['q0'] / 1e3:.1f} |"
+        lines.append(f"| {r['speed_kmh']:.4g} | {r['variant']} | {r['q0'] / 1e3:.1f} |"
                      f" {r['p1'] / 1e3:.1f} | {r['p2'] / 1e3:.1f} | "
                      f"{r['p2_jenkins'] / 1e3:.1f} | {r['p2_over_jenkins']:.3f} | "
                      f"{r['contact_loss_time'] * 1e3:.1f} |")

@@ -444,7 +444,7 @@ def _client(address: str):
         raise InputError(
             f"cannot reach the Dask scheduler at {address!r} within "
             f"{DASK_CONNECT_TIMEOUT:g} s ({type(error).__name__}: "
-            f"{' '.join(str(error).split())[:160]}); start it (dask scheduler) or "
+            f"{_clipped(error)}); start it (dask scheduler) or "
             "check the address, e.g. tcp://127.0.0.1:8786") from None
 
 
@@ -486,9 +486,16 @@ def _dask_row(future):
         raise
     except Exception as error:  # the cluster, not the point: sweep_task turns
         # every failure of the point itself into a record
-        detail = " ".join(str(error).split())[:160]
         raise WorkerLost(f"the Dask cluster failed under the sweep "
-                         f"({type(error).__name__}: {detail})") from None
+                         f"({type(error).__name__}: {_clipped(error)})") from None
+
+
+def _clipped(error: BaseException) -> str:
+    """An error's text on one line, cut at a word (a cut mid-word read "Pleas")."""
+    import textwrap
+
+    return textwrap.shorten(str(error), 160, placeholder=" ...") or \
+        type(error).__name__
 
 
 def run_dask(address: str, values, todo, base_dir, inputs, record) -> None:
