@@ -153,7 +153,16 @@ def _summary(folder, scenario, n_points, rows, evaluation, verdict, figures):
             f"{e['estimate']:.3f} | {e['lower']:.3f} to {e['upper']:.3f} | "
             + (f"{e['bootstrap_lower']:.3f} to {e['bootstrap_upper']:.3f} | "
                if e["bootstrap_lower"] == e["bootstrap_lower"] else "- | ")
-            + f"{_cell(e['one_dimensional'])} | {e['limit']:g} | {verdict_text} |")
+            + f"{_cell(e['one_dimensional'])}"
+            + (" (above)" if e["one_dimensional"] > e["limit"] else "")
+            + f" | {e['limit']:g} | {verdict_text} |")
+    above = [e for e in evaluation if e["one_dimensional"] > e["limit"]]
+    if above:  # information, not the verdict: but never unmarked
+        lines += ["", "mean + k s, shown for information, is above its limit for: "
+                  + "; ".join(f"{e['quantity']} at {e['speed_kmh']:.4g} km/h, "
+                              f"{e['variant']} ({e['one_dimensional']:.3f} against "
+                              f"{e['limit']:g})" for e in above)
+                  + ". The verdict holds the regression's estimate."]
     if failed:
         lines += ["", "## Failed points", ""] + [
             f"- section {r.get('section')}, {r['speed_kmh']:.0f} km/h, "
@@ -261,7 +270,10 @@ def zone_dossier(folder: Path, scenario, rows, evaluation, verdict, figures) -> 
                      "mean + k s (information)", "limit", "verdict"],
                     [[f"{e['speed_kmh']:.0f}", e["variant"], e["quantity"],
                       e["estimate"], e["lower"], e["upper"], e["bootstrap_lower"],
-                      e["bootstrap_upper"], e["one_dimensional"], e["limit"],
+                      e["bootstrap_upper"],
+                      f"{e['one_dimensional']:.4g} (above)"
+                      if e["one_dimensional"] > e["limit"] else e["one_dimensional"],
+                      e["limit"],
                       "within" if e["passes"] else "ABOVE"] for e in evaluation]),
              "<h2>Regressions</h2>"]
     for name in figures:

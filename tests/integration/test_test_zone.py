@@ -216,3 +216,17 @@ def test_the_dossier_names_the_sections_that_failed():
     assert text.count("the Exudyn solver failed at t = 1 s") == 2
     assert '<td class="t">3</td>' in text and '<td class="t">7</td>' in text
     assert _failed_sections([r for r in rows if r["status"] == "ok"]) == []
+
+
+def test_mean_plus_k_s_above_its_limit_is_marked(tmp_path):
+    """Shown "for information", mean + k s above its limit went unmarked
+    beside a PASS (0.893 against 0.75 in a review's zone)."""
+    path = zone_file(tmp_path, extra='[limits]\nrms = "0.05 m/s^2"\n')
+    assert main(["run", str(path), "--results", str(tmp_path / "r"), "--run", "z",
+                 "--quiet"]) in (0, 1)
+    folder = tmp_path / "r" / "zone" / "z"
+    summary = (folder / "summary.md").read_text()
+    assert "mean + k s, shown for information, is above its limit for: rms " \
+        "centre at 160 km/h, nonlinear (" in summary
+    assert "(above) | 0.05 |" in summary
+    assert "(above)</td>" in (folder / "dossier.html").read_text()
