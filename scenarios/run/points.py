@@ -135,9 +135,15 @@ def grid(scenario: Scenario) -> list[RunPoint]:
         points = [RunPoint(spectrum, seed, speed, variant)
                   for spectrum, seed in tracks
                   for speed in run["speeds"] for variant in variants]
-    if len({p.key for p in points}) != len(points):
-        raise InputError(f"{scenario.path}: the grid lists a point twice "
-                         "(repeated speed, seed, spectrum or variant)")
+    seen = {}
+    for point in points:
+        if point.key in seen:  # the key holds the speed to 0.1 km/h
+            raise InputError(
+                f"{scenario.path}: the grid lists point {point.key} twice (speeds "
+                f"{seen[point.key].speed * 3.6:g} and {point.speed * 3.6:g} km/h: "
+                "a repeated speed, seed, spectrum or variant; allowed: points "
+                "apart, speeds by 0.1 km/h or more)")
+        seen[point.key] = point
     return points
 
 

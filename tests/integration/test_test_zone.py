@@ -167,7 +167,8 @@ def test_a_zone_on_a_flexible_track_rates_the_wheel_load(tmp_path):
 
 @pytest.mark.parametrize("changes, message", [
     ({'speeds = ["160 km/h"]': 'speeds = ["160 km/h", "160.04 km/h"]'},
-     "the grid lists a point twice"),
+     "twice (speeds 160 and 160.04 km/h: a repeated speed, seed, spectrum or "
+     "variant; allowed: points apart, speeds by 0.1 km/h or more)"),
     ({'reference_quality = "1.2 mm"': 'reference_quality = "-1 mm"'},
      "reference_quality=-1 mm; allowed: > 0"),
     ({"k = 2": "k = 1e300"}, "k=1e+300; allowed: 0 to 10"),
