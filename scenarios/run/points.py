@@ -149,7 +149,8 @@ def grid(scenario: Scenario) -> list[RunPoint]:
 
 def check_point(values: Mapping, point: RunPoint, base_dir=None,
                 max_memory: int = DEFAULT_MAX_MEMORY, results=None,
-                writes_series: bool = True, helper: bool = False) -> None:
+                writes_series: bool = True, helper: bool = False,
+                shared_by: int = 1) -> None:
     """Every check a run of this point makes before it simulates.
 
     ``railride validate`` and a sweep run it for every point; the run itself
@@ -172,6 +173,9 @@ def check_point(values: Mapping, point: RunPoint, base_dir=None,
         The run writes its time series (ride and comparison kinds).
     helper : bool
         A helper process beside the solve rates it and writes its files.
+    shared_by : int
+        Points run at once by a sweep's local workers, sharing
+        ``max_memory``.
 
     Raises
     ------
@@ -210,7 +214,7 @@ def check_point(values: Mapping, point: RunPoint, base_dir=None,
                           plan.distance + PROFILE_MARGIN, base_dir, max_memory)
     check_resources(estimate_run(plan.duration, plan.time_step, plan.output_step,
                                  writes_series, samples, helper, flexible),
-                    max_memory, results)
+                    max_memory, results, shared_by=shared_by)
 
 
 #: Longest time step that resolves an impact on a flexible track [s]: the

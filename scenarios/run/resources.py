@@ -249,7 +249,7 @@ def check_limit_above_base(max_memory: int) -> None:
 def check_resources(estimate: ResourceEstimate, max_memory: int = DEFAULT_MAX_MEMORY,
                     results: str | Path | None = None, what: str = "the run",
                     change: str = "shorten the distance, raise the output_step "
-                    "or a profile's spacing") -> None:
+                    "or a profile's spacing", shared_by: int = 1) -> None:
     """Refuse a run whose estimate exceeds the memory limit or the free disk.
 
     Parameters
@@ -262,6 +262,9 @@ def check_resources(estimate: ResourceEstimate, max_memory: int = DEFAULT_MAX_ME
         Results root, to check the free disk space for the output.
     what, change : str
         What is estimated and what to change, for the message.
+    shared_by : int
+        Runs held at once (a sweep's local worker processes), each with its
+        share of ``max_memory``.
 
     Raises
     ------
@@ -269,6 +272,12 @@ def check_resources(estimate: ResourceEstimate, max_memory: int = DEFAULT_MAX_ME
         With the estimate, the limit and what to change.
     """
     check_limit_above_base(max_memory)
+    if shared_by > 1 and estimate.memory * shared_by > max_memory:
+        raise InputError(
+            f"{what} would need about {_gib(estimate.memory)} of memory in each of "
+            f"{shared_by} worker processes at once, {_gib(estimate.memory * shared_by)}"
+            f" in all, above the limit of {_gib(max_memory)}; fewer workers, {change}"
+            ", or raise the limit (railride run/sweep/validate --max-memory GIB)")
     if estimate.memory > max_memory:
         raise InputError(
             f"{what} would need about {_gib(estimate.memory)} of memory, above "

@@ -395,7 +395,9 @@ def run_sweep(
                          "sweep writes every point to its own file, and resumes "
                          "from them)")
     check_writable(results)
-    validate(scenario, max_memory, workers=workers)  # --workers, or [sweep] workers
+    # --workers, or [sweep] workers: local ones share the memory limit; a Dask
+    # cluster's are on their own machines
+    validate(scenario, max_memory, workers=1 if scheduler else workers)
     if workers is None:
         workers = scenario.values.get("sweep", {}).get("workers", 1)
     if workers > 1 and scheduler is None:

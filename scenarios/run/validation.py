@@ -18,8 +18,11 @@ __all__ = ["validate", "check_grid", "check_study", "check_fit"]
 
 
 def check_grid(scenario: Scenario, max_memory: int = DEFAULT_MAX_MEMORY,
-               results=None) -> str:
+               results=None, workers: int = 1) -> str:
     """Check every grid point of a coach scenario; returns "N grid point(s)".
+
+    ``workers`` local processes of a sweep run points at once: each point
+    must fit in ``max_memory`` shared by them.
 
     Raises
     ------
@@ -59,7 +62,8 @@ def check_grid(scenario: Scenario, max_memory: int = DEFAULT_MAX_MEMORY,
             check_point(scenario.values, point, scenario.base_dir, max_memory,
                         results, writes_series=scenario.kind not in ("sweep",
                                                                      "test-zone"),
-                        helper=scenario.kind == "ride" and background.forks())
+                        helper=scenario.kind == "ride" and background.forks(),
+                        shared_by=workers)
         except InputError as error:
             problems.append(f"{point.key}: {error}")
     if problems:
@@ -120,15 +124,17 @@ def validate(scenario: Scenario, max_memory: int | None = None,
         raise InputError(f"max_memory={max_memory!r}; allowed: a number of bytes > 0 "
                          "(2**30 for 1 GiB; the command line's --max-memory is in "
                          "GiB)")
+    shared = {}
     if scenario.kind in ("sweep", "test-zone"):  # this machine's cap, as it starts
         try:
             if workers is None:
-                check_workers(scenario.section("sweep")["workers"], "[sweep] workers "
-                              "(or --workers)")
+                workers = scenario.section("sweep")["workers"]
+                check_workers(workers, "[sweep] workers (or --workers)")
             else:
                 check_workers(workers)
         except InputError as error:
             raise InputError(f"{scenario.path}: {error}") from None
+        shared = {"workers": workers}  # local processes, each its point at once
     track = scenario.values.get("track")
     if track is not None and track["profile_file"]:  # what the file itself gives
         from ..config.build import check_synthesis_unset
@@ -136,4 +142,4 @@ def validate(scenario: Scenario, max_memory: int | None = None,
 
         check_synthesis_unset(track, *given_keys(scenario, "track"))
     limit = DEFAULT_MAX_MEMORY if max_memory is None else max_memory
-    return KINDS[scenario.kind].check_function()(scenario, limit, results)
+    return KINDS[scenario.kind].check_function()(scenario, limit, results, **shared)

@@ -5,6 +5,7 @@ that gave a traceback instead of a one-line error (exit 2).
 """
 
 import os
+import re
 import stat
 
 import pytest
@@ -257,6 +258,21 @@ def test_the_memory_limit_can_be_raised(tmp_path, capsys):
         err = one_line_error(capsys, "validate", str(write(tmp_path, BASE)),
                              "--max-memory", limit)
         assert f"the memory limit of {shown} GiB is not above the 0.25 GiB" in err
+
+
+def test_a_sweeps_local_workers_share_the_memory_limit(tmp_path, capsys):
+    """--max-memory was held against one point: 8 workers at 0.95 GiB each
+    (7.6 GiB at once) passed a limit of 1.3 GiB."""
+    sweep = {**BASE, "scenario": {"name": '"s"', "kind": '"sweep"'},
+             "run": {**BASE["run"], "distance": '"10 km"'}}
+    one = write(tmp_path, sweep, sweep={"workers": "1"})
+    assert main(["validate", str(one), "--max-memory", "0.6"]) == 0
+    capsys.readouterr()
+    four = write(tmp_path, sweep, sweep={"workers": "4"})
+    err = one_line_error(capsys, "validate", str(four), "--max-memory", "0.6")
+    assert re.search(r"the run would need about 0\.\d+ GiB of memory in each of 4 "
+                     r"worker processes at once, \d\.\d+ GiB in all, above the "
+                     r"limit of 0\.6 GiB; fewer workers", err), err
 
 
 @pytest.mark.parametrize("name", ["../x", "../../x", "/tmp/x", "..", ".", "a/b"])
