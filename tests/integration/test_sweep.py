@@ -398,9 +398,13 @@ def test_second_ctrl_c_terminates_running_workers(small_scenario, tmp_path, stop
         raise AssertionError("the workers did not start")
     if stop == "sigterm":
         process.send_signal(signal.SIGTERM)
-    for _ in range(2 if stop == "ctrl-c" else 0):
-        os.killpg(process.pid, signal.SIGINT)  # as a terminal's Ctrl-C does
-        time.sleep(0.05)
+    else:  # as a terminal's Ctrl-C does, twice; the second once the first is
+        # seen (two sent before the process runs its handler merge into one,
+        # as signals of one kind do: seen under load, the points then finished)
+        os.killpg(process.pid, signal.SIGINT)
+        first = process.stderr.readline()
+        assert "stopping after the running point" in first, first
+        os.killpg(process.pid, signal.SIGINT)
     start = time.monotonic()
     out, err = process.communicate(timeout=60)
     assert time.monotonic() - start < 3, err
