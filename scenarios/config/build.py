@@ -495,16 +495,16 @@ def check_plausible_height(path, chainage: np.ndarray, height: np.ndarray,
     if largest <= LARGEST_PLAUSIBLE_HEIGHT:
         return
     peak = int(np.nanargmax(np.abs(height)))
-    level = float(np.nanmedian(height))
+    median = float(np.nanmedian(height))
     spread = float(np.subtract(*np.nanpercentile(height, [99.9, 0.1])))
-    if abs(level) > LARGEST_PLAUSIBLE_HEIGHT and spread < abs(level):
+    if abs(median) > LARGEST_PLAUSIBLE_HEIGHT and spread < abs(median):
         # measured: heights of 100 m +- 1 mm ramped in over 20 m from 0 threw
         # the carbody up by 107 m, and the transient was rated
         warnings.warn(
-            f"{path}: the profile lies about {level:g} m from zero (its median) "
+            f"{path}: the profile lies about {median:g} m from zero (its median) "
             f"and varies by {spread:g} m: it holds absolute levels or an offset, "
             "not the level's irregularity about zero; a profile is ramped in "
-            f"from zero, so the offset becomes a rise of {level:g} m over the "
+            f"from zero, so the offset becomes a rise of {median:g} m over the "
             "ramp_length at its start: subtract the file's mean line first (and "
             "check the unit, heights in m)", RailrideWarning, stacklevel=2)
         return

@@ -15,6 +15,7 @@ from __future__ import annotations
 import base64
 import html
 import math
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
@@ -112,12 +113,7 @@ def _cell(x, digits=3) -> str:
 def _summary(folder, scenario, n_points, rows, evaluation, verdict, figures):
     zone = scenario.section("zone")
     failed = [r for r in rows if r.get("status") != "ok"]
-    rated = {}  # sections rated per speed and variant
-    for r in rows:
-        if r.get("status") == "ok":
-            rated[(r["speed_kmh"], r["variant"])] = rated.get(
-                (r["speed_kmh"], r["variant"]), 0) + 1
-    fewest = min(rated.values(), default=0)
+    fewest = min((n for n in _rated_sections(rows).values() if n), default=0)
     lines = [
         f"# {scenario.name}: test zone", "",
         scenario.section("scenario")["description"].strip(), "",
@@ -212,6 +208,14 @@ def _unit(kind: str, section: str, key: str) -> str:
         else ""
 
 
+def _rated_sections(rows) -> Counter:
+    """Sections rated per (speed [km/h], variant); 0 where every one failed."""
+    counts = Counter({(r["speed_kmh"], r["variant"]): 0 for r in rows})
+    counts.update((r["speed_kmh"], r["variant"]) for r in rows
+                  if r.get("status") == "ok")
+    return counts
+
+
 def _failed_sections(rows) -> list[str]:
     """The dossier's account of sections that did not run (none: nothing).
 
@@ -222,10 +226,7 @@ def _failed_sections(rows) -> list[str]:
                     key=lambda r: (r["speed"], r["variant"], r["section"]))
     if not failed:
         return []
-    counts = {}
-    for r in rows:
-        key = (r["speed_kmh"], r["variant"])
-        counts[key] = counts.get(key, 0) + (r.get("status") == "ok")
+    counts = _rated_sections(rows)
     return ["<h2>Sections not rated</h2>",
             f"<p>{len(failed)} section run(s) failed and are in no estimate. Each "
             "estimate rests on the sections that ran at its speed and variant ("

@@ -28,6 +28,7 @@ import logging
 import multiprocessing
 import os
 import signal
+import textwrap
 import threading
 import time
 import traceback
@@ -492,8 +493,6 @@ def _dask_row(future):
 
 def _clipped(error: BaseException) -> str:
     """An error's text on one line, cut at a word (a cut mid-word read "Pleas")."""
-    import textwrap
-
     return textwrap.shorten(str(error), 160, placeholder=" ...") or \
         type(error).__name__
 

@@ -478,9 +478,8 @@ def _geometry(key: tuple, warn: bool):
     again by the run. ``key`` is (path, SHA-256 of the file's content
     (:func:`~..config.inputs.file_digest`, as measured profiles are kept),
     max_gap, on_gap, repeated, backwards, missing_values), never a time
-    stamp: a file
-    replaced by another of the same size and time (``cp -p``) is read
-    again. The pieces' heights are read-only, so the one reading is shared
+    stamp: a file replaced by another of the same size and time (``cp -p``)
+    is read again. The pieces' heights are read-only, so the one reading is shared
     safely; the last one is kept. A kept reading says again, with ``warn``,
     what its reading warned of (a notebook's second run records it too).
     """

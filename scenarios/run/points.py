@@ -191,7 +191,8 @@ def check_point(values: Mapping, point: RunPoint, base_dir=None,
     flats = wheel_defects(values, coach)
     check_flats(flats, coach, values["run"]["distance"], values["track"]["model"],
                 "[track] model", "[vehicle] flat_position")
-    if values["track"]["model"] != "rigid":  # the contacts at their static loads
+    flexible = values["track"]["model"] != "rigid"
+    if flexible:  # the contacts at their static loads
         from ...vehicle.linear.equations import vehicle_equations
 
         vehicle_equations(coach, track=track_model(values["track"]))
@@ -202,7 +203,6 @@ def check_point(values: Mapping, point: RunPoint, base_dir=None,
                          ("p2_cutoff", Allowed("Hz")),
                          ("bump_stop_clearance", Allowed("m", minimum_allowed=True))):
         checked_value(key, limits[key], allowed, "[limits]")
-    flexible = values["track"]["model"] != "rigid"
     defect = flexible and isolated_defect(values["track"]) is not None
     check_steps(values["run"]["time_step"], coach, defect or (flexible and bool(flats)),
                 limits["p2_cutoff"] if defect else None)

@@ -33,6 +33,7 @@ from pathlib import Path
 
 from ... import interrupts
 from ...errors import InputError, InputsChanged, Interrupted, WorkerLost
+from ...vehicle.linear.equations import CARBODY_POINTS
 from ..config.inputs import check_unchanged, identity, identity_hash, scenario_inputs
 from ..config.loader import Scenario
 from ..config.schema import thaw
@@ -267,15 +268,15 @@ def _field_ok(key: str, value) -> bool:
     return math.isfinite(value) or (key not in _FINITE and math.isnan(value))
 
 
-_RATED = ("centre", "front", "rear")
 #: The fields the summary reads of a point of each status: each must be
 #: there, the numbers finite (a record edited to NaN or without one of them
 #: had stopped the summary with a KeyError).
 _STATUS_FIELDS = {
     "ok": (*(f"{metric}_{p}" for metric in ("rms", "rms_filtered", "max_filtered",
                                            "n_mvz", "wz", "passes", "comfort_class")
-             for p in _RATED), "all_pass"),
-    "screened": (*(f"screen_{what}_{p}" for what in ("rms", "max") for p in _RATED),
+             for p in CARBODY_POINTS), "all_pass"),
+    "screened": (*(f"screen_{what}_{p}" for what in ("rms", "max")
+                   for p in CARBODY_POINTS),
                  "screen_margin_below"),
     "failed": ("error",),
 }

@@ -170,18 +170,18 @@ def parse_quantity(value, unit: str, name: str = "value") -> float:
                 scale, dims, angle = _parse(unit_text)
             except UnitError as error:
                 raise UnitError(f"{name}: {error}{expected}") from None
-            if dims != (0, 0, 0) and dims == dimension_of(unit) \
-                    and angle != _parse(unit)[2]:
+            _, wanted, wanted_angle = _parse(unit) if unit else (1.0, (0, 0, 0), 0)
+            if dims != (0, 0, 0) and dims == wanted and angle != wanted_angle:
                 # rad/s for Hz (or Hz for rad/s): off by 2 pi if taken as SI
                 what = f"an angular frequency ({value} = " \
                     f"{number * scale / (2 * math.pi):.6g} Hz; expected Hz)" \
                     if unit == "Hz" and angle == 1 else \
                     f"of another kind: its angle differs{expected}"
                 raise UnitError(f"{name}: {value!r} is {what}")
-            if dims != dimension_of(unit):
+            if dims != wanted:
                 gravity = "; g is the gram here: 1 g of acceleration is " \
                     "9.80665 m/s^2" if unit_text.strip() == "g" and \
-                    dimension_of(unit) == dimension_of("m/s^2") else ""
+                    wanted == dimension_of("m/s^2") else ""
                 raise UnitError(
                     f"{name}: {value!r} has the wrong kind of unit"
                     + (f" (expected {unit}{_quotient_hint(unit_text, unit)})"

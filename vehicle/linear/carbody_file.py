@@ -220,10 +220,10 @@ def parse_carbody_modes(text: str, name: str = "<text>") -> dict:
                          f"'position [m]' row, found {position_row[0]!r}")
     x_scale = _unit_scale((unit or "").strip(), "m",
                           f"{name}, line {position_line}, column 1 (position)")
+    columns_of = {point: c for c, (point, _) in enumerate(point_columns, start=6)}
     points = {point: _number(position_row[c - 1], f"{name}, line {position_line}, "
                              f"column {c} ({point})") * x_scale
-              for c, (point, _) in enumerate(point_columns, start=6)}
-    columns_of = {point: c for c, (point, _) in enumerate(point_columns, start=6)}
+              for point, c in columns_of.items()}
     ordered = sorted(points, key=lambda p: (points[p], columns_of[p]))
     for first, second in zip(ordered[:-1], ordered[1:], strict=True):
         if points[second] - points[first] <= 1e-3:  # neighbours once sorted

@@ -123,10 +123,14 @@ class GeometryEvent:
         object.__setattr__(self, "length", float(self.length))
         object.__setattr__(self, "line", int(self.line))
 
+    @property
+    def where(self) -> str:
+        """Its place in the file: "line 12", or "row 11" of an HDF5 file."""
+        return f"{'row' if self.row else 'line'} {self.line}"
+
     def describe(self) -> str:
         """One sentence for a report, lengths and chainages in metres [m]."""
-        at, size = _m(self.chainage), _m(self.length)
-        line = f"{'row' if self.row else 'line'} {self.line}"
+        at, size, line = _m(self.chainage), _m(self.length), self.where
         done = {"interpolated": "bridged by linear interpolation",
                 "split": "the geometry is split there into two pieces"}
         key = (self.kind, self.action)
@@ -671,8 +675,7 @@ class _Reader:
             "the commonest step of its first rows"
         self.warned.append(
             f"{self.path}: {len(best)} gaps one after the other (median "
-            f"{common:.6g} m) from {'row' if self.hdf5 else 'line'} {best[0].line} "
-            "on: the recording's spacing "
+            f"{common:.6g} m) from {best[0].where} on: the recording's spacing "
             f"changes; it is read at {self.spacing:.6g} m ({source}) and each "
             "coarser step is a gap, bridged or split as max_gap and on_gap say: "
             "resample the file to one spacing, or split it where the spacing "

@@ -458,9 +458,9 @@ def _parse_profile(path: Path, handle) -> TrackProfile:
         # "distance [km]", "height [mm]": converted to metres
         scales[name] = length_scale(unit, f"{path}: column {name}", "a length unit "
                                     "in brackets, e.g. distance [m], height [mm]")
-    values = []
+    values, width = [], header_width(raw)
     for line, row in enumerate(reader, start=2):
-        check_row_width(path, line, row, header_width(raw))
+        check_row_width(path, line, row, width)
         try:
             values.append((cell_number(row[columns["distance"]]),
                            cell_number(row[columns["height"]])))
